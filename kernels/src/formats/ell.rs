@@ -1,0 +1,148 @@
+//! Standard ELL (as in the textbook code): left-packed rows of the longest row's width, the
+//! diagonal kept at its column-ordered place, and an index array saying where it sits.
+//! Also the row-major storage that extended ELL shares.
+
+use rayon::prelude::*;
+
+use super::builder::fill_row_major;
+use super::row_kernel::{spmv_rows, RowSource};
+use super::{BuildOptions, Format, FormatError, MemoryFootprint, RowLayout, RowWriter, SparseMatrix};
+use crate::backend::Backend;
+use crate::real::{Real, Stored};
+
+/// N rows x `width` slots, row-major, padded with zeros addressing the row's own column.
+pub struct EllStorage<T> {
+    pub(crate) rows: usize,
+    pub(crate) width: usize,
+    pub(crate) cols: Vec<u32>,
+    pub(crate) vals: Vec<T>,
+    pub(crate) lengths: Vec<u32>,
+}
+
+impl<T: Real> EllStorage<T> {
+    /// Fills every row with its diagonal in slot 0.
+    pub(crate) fn assemble<F>(layout: &RowLayout, fill: &F) -> Result<Self, FormatError>
+    where
+        F: Fn(usize, &mut RowWriter<'_, T>) + Sync,
+    {
+        let rows = layout.rows();
+        let width = layout.max_capacity();
+        let offsets: Vec<usize> = (0..=rows).map(|i| i * width).collect();
+        let mut cols = vec![0u32; rows * width];
+        let mut vals = vec![T::zero(); rows * width];
+        let lengths = fill_row_major(&offsets, &mut cols, &mut vals, fill)?;
+        // Every row may use the full width here; hold rows to their stated capacity so that
+        // all formats accept exactly the same input.
+        if let Some(row) = (0..rows).find(|&r| lengths[r] as usize > layout.capacity(r)) {
+            return Err(FormatError::RowOverflow {
+                row,
+                capacity: layout.capacity(row),
+            });
+        }
+        Ok(EllStorage {
+            rows,
+            width,
+            cols,
+            vals,
+            lengths,
+        })
+    }
+
+    pub(crate) fn nnz(&self) -> usize {
+        self.lengths.iter().map(|&l| l as usize).sum()
+    }
+
+    pub(crate) fn memory(&self, extra_index_bytes: usize) -> MemoryFootprint {
+        let slots = self.rows * self.width;
+        MemoryFootprint {
+            values: slots * core::mem::size_of::<T>(),
+            indices: slots * 4 + extra_index_bytes,
+            padding: (slots - self.nnz()) * (core::mem::size_of::<T>() + 4),
+        }
+    }
+}
+
+impl<T: Real> RowSource<T> for EllStorage<T> {
+    #[inline(always)]
+    fn row(&self, i: usize) -> (&[T], Option<&[u32]>) {
+        let range = i * self.width..(i + 1) * self.width;
+        (&self.vals[range.clone()], Some(&self.cols[range]))
+    }
+}
+
+/// Marker for standard ELL.
+pub struct Ell;
+
+impl Format for Ell {
+    const NAME: &'static str = "ell";
+    const DESCRIPTION: &'static str =
+        "ELL, width of the longest row, diagonal in column order + diagonal-index array";
+    type Matrix<T: Real> = EllMatrix<T>;
+}
+
+pub struct EllMatrix<T> {
+    storage: EllStorage<T>,
+    diagonal_index: Vec<u32>,
+}
+
+impl<T: Real> SparseMatrix<T> for EllMatrix<T> {
+    fn assemble<F>(layout: &RowLayout, _: &BuildOptions, fill: F) -> Result<Self, FormatError>
+    where
+        F: Fn(usize, &mut RowWriter<'_, T>) + Sync,
+    {
+        let mut storage = EllStorage::assemble(layout, &fill)?;
+        let width = storage.width.max(1);
+        let lengths = &storage.lengths;
+        // Move each diagonal from slot 0 to before the first larger column, as a textbook
+        // assembly that writes entries in column order would leave it.
+        let diagonal_index = storage
+            .cols
+            .par_chunks_mut(width)
+            .zip(storage.vals.par_chunks_mut(width))
+            .enumerate()
+            .map(|(row, (cols, vals))| {
+                let len = lengths[row] as usize;
+                let place = cols[1..len]
+                    .iter()
+                    .position(|&c| c as usize > row)
+                    .unwrap_or(len - 1);
+                cols[..=place].rotate_left(1);
+                vals[..=place].rotate_left(1);
+                place as u32
+            })
+            .collect();
+        Ok(EllMatrix {
+            storage,
+            diagonal_index,
+        })
+    }
+
+    fn rows(&self) -> usize {
+        self.storage.rows
+    }
+
+    fn nnz(&self) -> usize {
+        self.storage.nnz()
+    }
+
+    fn memory(&self) -> MemoryFootprint {
+        self.storage.memory(self.diagonal_index.len() * 4)
+    }
+
+    fn diagonal(&self) -> Vec<T> {
+        let w = self.storage.width;
+        self.diagonal_index
+            .iter()
+            .enumerate()
+            .map(|(row, &k)| self.storage.vals[row * w + k as usize])
+            .collect()
+    }
+
+    fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
+    where
+        T: Stored<V>,
+    {
+        assert_eq!(y.len(), self.rows(), "spmv: y has the wrong length");
+        spmv_rows(backend, &self.storage, x, y);
+    }
+}

@@ -1,0 +1,27 @@
+//! Hot numeric kernels of the MPS pressure solve, written once over a SIMD backend.
+//!
+//! - [`backend`]: scalar / AVX2 / AVX-512 chosen at start-up (or forced), never a crash.
+//! - [`real`]: f32 / f64 element types and the mixed-precision value loads.
+//! - [`vector`]: dot, norms, axpy-type updates and the fused CG updates, reproducible for any
+//!   thread count.
+//! - [`formats`]: dense, CSR, ELL, extended ELL, SELL-C-sigma behind one trait and one row
+//!   builder.
+//! - [`solvers`]: CG and Jacobi-preconditioned CG with typed errors.
+
+pub mod backend;
+pub mod chunks;
+pub mod formats;
+pub mod memory;
+pub mod precision;
+pub mod real;
+pub mod solvers;
+pub mod vector;
+
+pub use backend::{Backend, BackendError, SimdRequest};
+pub use formats::{
+    BuildOptions, Format, FormatError, FormatVisitor, MemoryFootprint, RowLayout, RowWriter,
+    SparseMatrix, FORMAT_NAMES,
+};
+pub use precision::Precision;
+pub use real::{Real, Stored};
+pub use solvers::{Identity, Jacobi, Preconditioner, SolveError, SolveOptions, SolveStats, SolverKind};

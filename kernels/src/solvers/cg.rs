@@ -1,0 +1,216 @@
+//! Conjugate gradients, optionally preconditioned, from a given initial guess.
+//!
+//! Convergence is declared on the true residual: when the recursively updated residual meets
+//! the tolerance, `b - A x` is recomputed (one extra SpMV). If the true residual is still
+//! above the tolerance, CG restarts from it (residual replacement); if that no longer helps,
+//! the working precision's floor has been reached and the solve says so instead of
+//! reporting a residual it does not have.
+
+use crate::backend::Backend;
+use crate::formats::SparseMatrix;
+use crate::real::{Real, Stored};
+use crate::solvers::{Preconditioner, SolveError};
+use crate::vector;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Stop when `||b - A x|| / ||b|| <= tolerance`.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    /// Keep the relative residual of every iteration in [`SolveStats::history`].
+    pub record_history: bool,
+    /// Iterations without a new smallest residual after which the solve is declared stagnant.
+    pub stagnation_window: usize,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            tolerance: 1e-8,
+            max_iterations: 10_000,
+            record_history: false,
+            stagnation_window: 200,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    pub iterations: usize,
+    /// The true relative residual `||b - A x|| / ||b||` at exit.
+    pub relative_residual: f64,
+    /// Recursive relative residual per iteration (index 0: the initial guess), on request.
+    pub history: Vec<f64>,
+    /// How often the recursive residual was replaced by the true one.
+    pub residual_replacements: usize,
+}
+
+/// `r = b - A x`, returning `||r||`.
+fn true_residual<T, V, M>(backend: Backend, a: &M, b: &[V], x: &[V], r: &mut [V]) -> V
+where
+    T: Stored<V>,
+    V: Real,
+    M: SparseMatrix<T>,
+{
+    a.spmv(backend, x, r);
+    vector::xpay(backend, b, -V::one(), r);
+    vector::norm2(backend, r)
+}
+
+/// Solves `A x = b` by (preconditioned) CG, starting from the `x` given (warm start).
+pub fn solve<T, V, M, P>(
+    backend: Backend,
+    a: &M,
+    b: &[V],
+    x: &mut [V],
+    preconditioner: &P,
+    options: &SolveOptions,
+) -> Result<SolveStats, SolveError>
+where
+    T: Stored<V>,
+    V: Real,
+    M: SparseMatrix<T>,
+    P: Preconditioner<V>,
+{
+    let n = a.rows();
+    if b.len() != n || x.len() != n {
+        return Err(SolveError::DimensionMismatch {
+            rows: n,
+            b: b.len(),
+            x: x.len(),
+        });
+    }
+    let mut stats = SolveStats::default();
+    let b_norm = vector::norm2(backend, b).to_f64();
+    if !b_norm.is_finite() {
+        return Err(SolveError::NonFinite {
+            iteration: 0,
+            quantity: "the right-hand side b",
+        });
+    }
+    if !vector::dot(backend, x, x).is_finite() {
+        return Err(SolveError::NonFinite {
+            iteration: 0,
+            quantity: "the initial guess x",
+        });
+    }
+    if b_norm == 0.0 {
+        x.fill(V::zero());
+        stats.history.extend(options.record_history.then_some(0.0));
+        return Ok(stats);
+    }
+
+    let identity = preconditioner.is_identity();
+    let mut r = vec![V::zero(); n];
+    let mut q = vec![V::zero(); n];
+    let mut z = if identity { Vec::new() } else { vec![V::zero(); n] };
+
+    let mut rel = true_residual(backend, a, b, x, &mut r).to_f64() / b_norm;
+    let mut best_true = rel;
+    let mut best = rel;
+    let mut best_iteration = 0;
+    if options.record_history {
+        stats.history.push(rel);
+    }
+    if rel <= options.tolerance {
+        stats.relative_residual = rel;
+        return Ok(stats);
+    }
+    let mut rz = restart(backend, preconditioner, &r, &mut z, identity);
+    let mut p = if identity { r.clone() } else { z.clone() };
+
+    for iteration in 1..=options.max_iterations {
+        stats.iterations = iteration;
+        a.spmv(backend, &p, &mut q);
+        let curvature = vector::dot(backend, &p, &q);
+        if !curvature.is_finite() {
+            return Err(SolveError::NonFinite {
+                iteration,
+                quantity: "p^T A p",
+            });
+        }
+        if curvature <= V::zero() {
+            return Err(SolveError::Breakdown {
+                iteration,
+                curvature: curvature.to_f64(),
+            });
+        }
+        let alpha = rz / curvature;
+        let rr = vector::cg_update(backend, alpha, &p, &q, x, &mut r);
+        rel = rr.sqrt().to_f64() / b_norm;
+        if !rel.is_finite() {
+            return Err(SolveError::NonFinite {
+                iteration,
+                quantity: "the residual",
+            });
+        }
+        if options.record_history {
+            stats.history.push(rel);
+        }
+
+        if rel <= options.tolerance {
+            let true_rel = true_residual(backend, a, b, x, &mut r).to_f64() / b_norm;
+            if true_rel <= options.tolerance {
+                stats.relative_residual = true_rel;
+                return Ok(stats);
+            }
+            // The recursive residual drifted below what this precision can represent.
+            if true_rel >= 0.5 * best_true {
+                return Err(stagnated::<V>(iteration, true_rel, options));
+            }
+            best_true = true_rel;
+            best = true_rel;
+            best_iteration = iteration;
+            stats.residual_replacements += 1;
+            rz = restart(backend, preconditioner, &r, &mut z, identity);
+            p.copy_from_slice(if identity { &r } else { &z });
+            continue;
+        }
+
+        if rel < best {
+            best = rel;
+            best_iteration = iteration;
+        } else if iteration - best_iteration >= options.stagnation_window {
+            return Err(stagnated::<V>(iteration, rel, options));
+        }
+
+        let rz_new = if identity {
+            rr
+        } else {
+            preconditioner.apply(backend, &r, &mut z)
+        };
+        let beta = rz_new / rz;
+        rz = rz_new;
+        vector::xpay(backend, if identity { &r } else { &z }, beta, &mut p);
+    }
+    Err(SolveError::NotConverged {
+        iterations: options.max_iterations,
+        relative_residual: rel,
+        tolerance: options.tolerance,
+    })
+}
+
+/// `r . z` for a fresh residual, with `z = M^-1 r` unless the preconditioner is the identity.
+fn restart<V: Real, P: Preconditioner<V>>(
+    backend: Backend,
+    preconditioner: &P,
+    r: &[V],
+    z: &mut [V],
+    identity: bool,
+) -> V {
+    if identity {
+        vector::dot(backend, r, r)
+    } else {
+        preconditioner.apply(backend, r, z)
+    }
+}
+
+fn stagnated<V: Real>(iteration: usize, relative_residual: f64, options: &SolveOptions) -> SolveError {
+    SolveError::Stagnated {
+        iteration,
+        relative_residual,
+        tolerance: options.tolerance,
+        window: options.stagnation_window,
+        precision: V::NAME,
+    }
+}
