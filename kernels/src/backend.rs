@@ -9,6 +9,8 @@ use std::fmt;
 
 use pulp::{Simd, WithSimd};
 
+use crate::real::Real;
+
 /// What the user asked for (`MPS_SIMD` or `--simd`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SimdRequest {
@@ -87,51 +89,68 @@ pub enum Backend {
     Avx512(pulp::x86::V4),
 }
 
-impl Backend {
-    /// The widest supported backend.
+/// The instruction sets a CPU offers, as pulp's proof tokens.
+#[derive(Clone, Copy, Debug)]
+pub struct Cpu {
+    #[cfg(target_arch = "x86_64")]
+    v3: Option<pulp::x86::V3>,
+    #[cfg(target_arch = "x86_64")]
+    v4: Option<pulp::x86::V4>,
+}
+
+impl Cpu {
+    /// What this CPU supports (pulp caches the detection).
     pub fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if let Some(v4) = pulp::x86::V4::try_new() {
-                return Backend::Avx512(v4);
-            }
-            if let Some(v3) = pulp::x86::V3::try_new() {
-                return Backend::Avx2(v3);
-            }
+        Cpu {
+            #[cfg(target_arch = "x86_64")]
+            v3: pulp::x86::V3::try_new(),
+            #[cfg(target_arch = "x86_64")]
+            v4: pulp::x86::V4::try_new(),
         }
-        Backend::Scalar
+    }
+
+    /// A CPU without AVX2 or AVX-512, to exercise the refusal path on any machine.
+    pub fn scalar_only() -> Self {
+        Cpu {
+            #[cfg(target_arch = "x86_64")]
+            v3: None,
+            #[cfg(target_arch = "x86_64")]
+            v4: None,
+        }
     }
 
     /// The backend for a request; forcing one the CPU lacks is an error, not a crash.
-    pub fn select(request: SimdRequest) -> Result<Self, BackendError> {
+    pub fn select(self, request: SimdRequest) -> Result<Backend, BackendError> {
+        #[cfg(target_arch = "x86_64")]
+        let (avx2, avx512) = (self.v3.map(Backend::Avx2), self.v4.map(Backend::Avx512));
+        #[cfg(not(target_arch = "x86_64"))]
+        let (avx2, avx512): (Option<Backend>, Option<Backend>) = (None, None);
         match request {
-            SimdRequest::Auto => Ok(Self::detect()),
+            SimdRequest::Auto => Ok(avx512.or(avx2).unwrap_or(Backend::Scalar)),
             SimdRequest::Scalar => Ok(Backend::Scalar),
-            #[cfg(target_arch = "x86_64")]
-            SimdRequest::Avx2 => pulp::x86::V3::try_new()
-                .map(Backend::Avx2)
-                .ok_or(BackendError::Unsupported {
-                    requested: "avx2",
-                    missing: "AVX2 + FMA (x86-64-v3)",
-                }),
-            #[cfg(target_arch = "x86_64")]
-            SimdRequest::Avx512 => pulp::x86::V4::try_new()
-                .map(Backend::Avx512)
-                .ok_or(BackendError::Unsupported {
-                    requested: "avx512",
-                    missing: "AVX-512 F/BW/CD/DQ/VL (x86-64-v4)",
-                }),
-            #[cfg(not(target_arch = "x86_64"))]
-            SimdRequest::Avx2 => Err(BackendError::Unsupported {
+            SimdRequest::Avx2 => avx2.ok_or(BackendError::Unsupported {
                 requested: "avx2",
-                missing: "an x86-64 processor",
+                missing: "AVX2 + FMA (x86-64-v3)",
             }),
-            #[cfg(not(target_arch = "x86_64"))]
-            SimdRequest::Avx512 => Err(BackendError::Unsupported {
+            SimdRequest::Avx512 => avx512.ok_or(BackendError::Unsupported {
                 requested: "avx512",
-                missing: "an x86-64 processor",
+                missing: "AVX-512 F/BW/CD/DQ/VL (x86-64-v4)",
             }),
         }
+    }
+}
+
+impl Backend {
+    /// The widest supported backend.
+    pub fn detect() -> Self {
+        Cpu::detect()
+            .select(SimdRequest::Auto)
+            .unwrap_or(Backend::Scalar)
+    }
+
+    /// The backend for a request on this CPU.
+    pub fn select(request: SimdRequest) -> Result<Self, BackendError> {
+        Cpu::detect().select(request)
     }
 
     /// The backend named by `MPS_SIMD` (auto when unset).
@@ -157,22 +176,17 @@ impl Backend {
         }
     }
 
-    /// Lanes of an f64 vector register.
-    pub fn f64_lanes(self) -> usize {
-        struct Lanes;
-        impl WithSimd for Lanes {
+    /// Lanes of one SIMD register of `V` on this backend.
+    pub fn lanes<V: Real>(self) -> usize {
+        struct Lanes<V>(core::marker::PhantomData<V>);
+        impl<V: Real> WithSimd for Lanes<V> {
             type Output = usize;
             #[inline(always)]
             fn with_simd<S: Simd>(self, _: S) -> usize {
-                S::F64_LANES
+                V::lanes::<S>()
             }
         }
-        self.run(Lanes)
-    }
-
-    /// Lanes of an f32 vector register.
-    pub fn f32_lanes(self) -> usize {
-        2 * self.f64_lanes()
+        self.run(Lanes::<V>(core::marker::PhantomData))
     }
 
     /// Runs a kernel compiled for this backend's instruction set.

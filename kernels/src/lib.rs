@@ -15,6 +15,7 @@ pub mod memory;
 pub mod precision;
 pub mod real;
 pub mod solvers;
+pub mod synthetic;
 pub mod vector;
 
 pub use backend::{Backend, BackendError, SimdRequest};

@@ -13,7 +13,7 @@ use core::iter::Sum;
 use core::ops::{AddAssign, DivAssign, MulAssign, SubAssign};
 
 use bytemuck::Pod;
-use num_traits::{Float, FromPrimitive};
+use num_traits::Float;
 use pulp::Simd;
 
 /// `Some(token)` when `S` is the instruction-set type `T` (decided at compile time).
@@ -38,7 +38,6 @@ unsafe fn bit_cast<A: Copy, B: Copy>(a: A) -> B {
 /// A floating-point type the kernels compute in.
 pub trait Real:
     Float
-    + FromPrimitive
     + Pod
     + Default
     + Debug
@@ -103,7 +102,8 @@ pub trait Real:
         out
     }
 
-    fn to_f64(self) -> f64;
+    /// The value as f64 (exact for both precisions).
+    fn as_f64(self) -> f64;
     fn from_f64(value: f64) -> Self;
 }
 
@@ -174,7 +174,7 @@ macro_rules! impl_real {
                 Self::gather_generic(simd, base, idx)
             }
             #[inline(always)]
-            fn to_f64(self) -> f64 {
+            fn as_f64(self) -> f64 {
                 self as f64
             }
             #[inline(always)]

@@ -114,12 +114,8 @@ pub struct BuildOptions {
 impl BuildOptions {
     /// Slices as tall as one register of `V` on `backend`.
     pub fn for_backend<V: Real>(backend: Backend) -> Self {
-        let slice_height = match V::NAME {
-            "f32" => backend.f32_lanes(),
-            _ => backend.f64_lanes(),
-        };
         BuildOptions {
-            slice_height,
+            slice_height: backend.lanes::<V>(),
             sort_window: 256,
         }
     }

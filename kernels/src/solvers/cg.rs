@@ -81,7 +81,7 @@ where
         });
     }
     let mut stats = SolveStats::default();
-    let b_norm = vector::norm2(backend, b).to_f64();
+    let b_norm = vector::norm2(backend, b).as_f64();
     if !b_norm.is_finite() {
         return Err(SolveError::NonFinite {
             iteration: 0,
@@ -105,7 +105,7 @@ where
     let mut q = vec![V::zero(); n];
     let mut z = if identity { Vec::new() } else { vec![V::zero(); n] };
 
-    let mut rel = true_residual(backend, a, b, x, &mut r).to_f64() / b_norm;
+    let mut rel = true_residual(backend, a, b, x, &mut r).as_f64() / b_norm;
     let mut best_true = rel;
     let mut best = rel;
     let mut best_iteration = 0;
@@ -132,12 +132,12 @@ where
         if curvature <= V::zero() {
             return Err(SolveError::Breakdown {
                 iteration,
-                curvature: curvature.to_f64(),
+                curvature: curvature.as_f64(),
             });
         }
         let alpha = rz / curvature;
         let rr = vector::cg_update(backend, alpha, &p, &q, x, &mut r);
-        rel = rr.sqrt().to_f64() / b_norm;
+        rel = rr.sqrt().as_f64() / b_norm;
         if !rel.is_finite() {
             return Err(SolveError::NonFinite {
                 iteration,
@@ -149,7 +149,7 @@ where
         }
 
         if rel <= options.tolerance {
-            let true_rel = true_residual(backend, a, b, x, &mut r).to_f64() / b_norm;
+            let true_rel = true_residual(backend, a, b, x, &mut r).as_f64() / b_norm;
             if true_rel <= options.tolerance {
                 stats.relative_residual = true_rel;
                 return Ok(stats);

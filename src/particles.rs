@@ -1,0 +1,91 @@
+//! Structure-of-arrays particle storage. Every field is reordered together, and each particle
+//! carries a stable id so that outputs can be matched across reorders.
+
+use mps_kernels::Real;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::scene::InitialParticle;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[repr(u8)]
+pub enum ParticleType {
+    Fluid = 0,
+    /// Wall particles take part in the pressure solve but never move.
+    Wall = 1,
+    /// Dummy particles only complete the number density of the walls.
+    Dummy = 2,
+    /// A particle that left the domain: dropped at the next reorder.
+    Ghost = 3,
+}
+
+impl ParticleType {
+    pub fn name(self) -> &'static str {
+        match self {
+            ParticleType::Fluid => "fluid",
+            ParticleType::Wall => "wall",
+            ParticleType::Dummy => "dummy",
+            ParticleType::Ghost => "ghost",
+        }
+    }
+
+    /// Fluid and wall particles are pressure particles; dummies and ghosts are not.
+    pub fn has_pressure(self) -> bool {
+        matches!(self, ParticleType::Fluid | ParticleType::Wall)
+    }
+}
+
+/// The particles of one rank, in the order of the neighbour grid.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Particles<R> {
+    pub id: Vec<u32>,
+    pub kind: Vec<ParticleType>,
+    pub position: Vec<[R; 3]>,
+    pub velocity: Vec<[R; 3]>,
+    pub pressure: Vec<R>,
+    /// The last computed number density (0 for dummies, which never need one).
+    pub number_density: Vec<R>,
+}
+
+impl<R: Real> Particles<R> {
+    /// Particles at rest, with ids in input order.
+    pub fn from_initial(initial: &[InitialParticle]) -> Self {
+        let n = initial.len();
+        Particles {
+            id: (0..n as u32).collect(),
+            kind: initial.iter().map(|p| p.kind).collect(),
+            position: initial
+                .iter()
+                .map(|p| p.position.map(R::from_f64))
+                .collect(),
+            velocity: vec![[R::zero(); 3]; n],
+            pressure: vec![R::zero(); n],
+            number_density: vec![R::zero(); n],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    pub fn count(&self, kind: ParticleType) -> usize {
+        self.kind.par_iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Keeps the particles `order` names, in that order (`new[k] = old[order[k]]`).
+    pub fn reorder(&mut self, order: &[u32]) {
+        fn gather<T: Copy + Send + Sync>(old: &[T], order: &[u32]) -> Vec<T> {
+            order.par_iter().map(|&i| old[i as usize]).collect()
+        }
+        self.id = gather(&self.id, order);
+        self.kind = gather(&self.kind, order);
+        self.position = gather(&self.position, order);
+        self.velocity = gather(&self.velocity, order);
+        self.pressure = gather(&self.pressure, order);
+        self.number_density = gather(&self.number_density, order);
+    }
+}
