@@ -25,4 +25,6 @@ pub use formats::{
 };
 pub use precision::Precision;
 pub use real::{Real, Stored};
-pub use solvers::{Identity, Jacobi, Preconditioner, SolveError, SolveOptions, SolveStats, SolverKind};
+pub use solvers::{
+    Identity, Jacobi, Preconditioner, SolveError, SolveOptions, SolveStats, SolverKind,
+};

@@ -38,7 +38,9 @@ impl std::str::FromStr for Precision {
             "f64" => Ok(Precision::F64),
             "f32" => Ok(Precision::F32),
             "mixed" => Ok(Precision::Mixed),
-            _ => Err(format!("unknown precision '{s}': expected f64, f32 or mixed")),
+            _ => Err(format!(
+                "unknown precision '{s}': expected f64, f32 or mixed"
+            )),
         }
     }
 }

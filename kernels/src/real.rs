@@ -91,7 +91,15 @@ pub trait Real:
     /// `idx.len() == Self::lanes::<S>()` and every index is `< base.len()`.
     unsafe fn gather<S: Simd>(simd: S, base: &[Self], idx: &[u32]) -> Self::Lanes<S>;
 
-    /// The portable, bounds-checked gather that [`Real::gather`] falls back to.
+    /// Like [`Real::gather`] for `idx.len() < lanes` indices; the missing lanes are zero and
+    /// read nothing (masked hardware gathers where the backend has them).
+    ///
+    /// # Safety
+    /// `idx.len() < Self::lanes::<S>()` and every index is `< base.len()`.
+    unsafe fn gather_partial<S: Simd>(simd: S, base: &[Self], idx: &[u32]) -> Self::Lanes<S>;
+
+    /// The portable, bounds-checked gather that [`Real::gather`] falls back to (any
+    /// `idx.len() <= lanes`; missing lanes are zero).
     #[inline(always)]
     fn gather_generic<S: Simd>(simd: S, base: &[Self], idx: &[u32]) -> Self::Lanes<S> {
         let mut out = Self::splat(simd, Self::zero());
@@ -174,6 +182,21 @@ macro_rules! impl_real {
                 Self::gather_generic(simd, base, idx)
             }
             #[inline(always)]
+            unsafe fn gather_partial<S: Simd>(simd: S, base: &[Self], idx: &[u32]) -> S::$lanes {
+                debug_assert!(idx.len() < Self::lanes::<S>());
+                debug_assert!(idx.iter().all(|&i| (i as usize) < base.len()));
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if let Some(v4) = as_isa::<S, pulp::x86::V4>(simd) {
+                        return bit_cast(<$t as HardwareGather>::gather_partial_v4(v4, base, idx));
+                    }
+                    if let Some(v3) = as_isa::<S, pulp::x86::V3>(simd) {
+                        return bit_cast(<$t as HardwareGather>::gather_partial_v3(v3, base, idx));
+                    }
+                }
+                Self::gather_generic(simd, base, idx)
+            }
+            #[inline(always)]
             fn as_f64(self) -> f64 {
                 self as f64
             }
@@ -223,7 +246,15 @@ trait HardwareGather: Sized {
     type V3Reg: Copy;
     unsafe fn gather_v4(v4: pulp::x86::V4, base: &[Self], idx: &[u32]) -> Self::V4Reg;
     unsafe fn gather_v3(v3: pulp::x86::V3, base: &[Self], idx: &[u32]) -> Self::V3Reg;
+    unsafe fn gather_partial_v4(v4: pulp::x86::V4, base: &[Self], idx: &[u32]) -> Self::V4Reg;
+    unsafe fn gather_partial_v3(v3: pulp::x86::V3, base: &[Self], idx: &[u32]) -> Self::V3Reg;
 }
+
+/// `LANE_MASK[8 - len..]` starts with `len` all-ones lanes followed by zeros (AVX2 masks).
+#[cfg(target_arch = "x86_64")]
+static LANE_MASK_32: [i32; 16] = [-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0];
+#[cfg(target_arch = "x86_64")]
+static LANE_MASK_64: [i64; 8] = [-1, -1, -1, -1, 0, 0, 0, 0];
 
 #[cfg(target_arch = "x86_64")]
 impl HardwareGather for f64 {
@@ -240,6 +271,30 @@ impl HardwareGather for f64 {
         let offsets: core::arch::x86_64::__m128i =
             core::ptr::read_unaligned(idx.as_ptr() as *const _);
         v3.avx2._mm256_i32gather_pd::<8>(base.as_ptr(), offsets)
+    }
+    #[inline(always)]
+    unsafe fn gather_partial_v4(v4: pulp::x86::V4, base: &[f64], idx: &[u32]) -> Self::V4Reg {
+        let mask = ((1u16 << idx.len()) - 1) as u8;
+        let offsets = v4
+            .avx512f
+            ._mm256_maskz_loadu_epi32(mask, idx.as_ptr() as *const i32);
+        v4.avx512f
+            ._mm512_mask_i32gather_pd::<8>(core::mem::zeroed(), mask, offsets, base.as_ptr())
+    }
+    #[inline(always)]
+    unsafe fn gather_partial_v3(v3: pulp::x86::V3, base: &[f64], idx: &[u32]) -> Self::V3Reg {
+        let n = idx.len();
+        let idx_mask = core::ptr::read_unaligned(LANE_MASK_32[8 - n..].as_ptr() as *const _);
+        let offsets = v3
+            .avx2
+            ._mm_maskload_epi32(idx.as_ptr() as *const i32, idx_mask);
+        let lane_mask = core::ptr::read_unaligned(LANE_MASK_64[4 - n..].as_ptr() as *const _);
+        v3.avx2._mm256_mask_i32gather_pd::<8>(
+            core::mem::zeroed(),
+            base.as_ptr(),
+            offsets,
+            lane_mask,
+        )
     }
 }
 
@@ -259,6 +314,29 @@ impl HardwareGather for f32 {
             core::ptr::read_unaligned(idx.as_ptr() as *const _);
         v3.avx2._mm256_i32gather_ps::<4>(base.as_ptr(), offsets)
     }
+    #[inline(always)]
+    unsafe fn gather_partial_v4(v4: pulp::x86::V4, base: &[f32], idx: &[u32]) -> Self::V4Reg {
+        let mask = ((1u32 << idx.len()) - 1) as u16;
+        let offsets = v4
+            .avx512f
+            ._mm512_maskz_loadu_epi32(mask, idx.as_ptr() as *const i32);
+        v4.avx512f
+            ._mm512_mask_i32gather_ps::<4>(core::mem::zeroed(), mask, offsets, base.as_ptr())
+    }
+    #[inline(always)]
+    unsafe fn gather_partial_v3(v3: pulp::x86::V3, base: &[f32], idx: &[u32]) -> Self::V3Reg {
+        let mask: core::arch::x86_64::__m256i =
+            core::ptr::read_unaligned(LANE_MASK_32[8 - idx.len()..].as_ptr() as *const _);
+        let offsets = v3
+            .avx2
+            ._mm256_maskload_epi32(idx.as_ptr() as *const i32, mask);
+        v3.avx2._mm256_mask_i32gather_ps::<4>(
+            core::mem::zeroed(),
+            base.as_ptr(),
+            offsets,
+            bit_cast(mask),
+        )
+    }
 }
 
 /// A matrix value type readable into vectors of precision `V`: the same type, or f32 values
@@ -267,6 +345,8 @@ pub trait Stored<V: Real>: Real {
     fn widen(self) -> V;
     /// Loads exactly `V::lanes::<S>()` values from the front of `src`, widened to `V`.
     fn load_widened<S: Simd>(simd: S, src: &[Self]) -> V::Lanes<S>;
+    /// Loads `src.len() < lanes` values widened to `V`, zero-filling the other lanes.
+    fn load_widened_partial<S: Simd>(simd: S, src: &[Self]) -> V::Lanes<S>;
 }
 
 macro_rules! impl_stored_identity {
@@ -279,6 +359,10 @@ macro_rules! impl_stored_identity {
             #[inline(always)]
             fn load_widened<S: Simd>(simd: S, src: &[$t]) -> <$t as Real>::Lanes<S> {
                 <$t as Real>::load(simd, src)
+            }
+            #[inline(always)]
+            fn load_widened_partial<S: Simd>(simd: S, src: &[$t]) -> <$t as Real>::Lanes<S> {
+                <$t as Real>::partial_load(simd, src)
             }
         }
     };
@@ -308,6 +392,19 @@ impl Stored<f64> for f32 {
                 let half: core::arch::x86_64::__m128 =
                     unsafe { core::ptr::read_unaligned(src.as_ptr() as *const _) };
                 return unsafe { bit_cast(v3.avx._mm256_cvtps_pd(half)) };
+            }
+        }
+        widen_generic(simd, src)
+    }
+    #[inline(always)]
+    fn load_widened_partial<S: Simd>(simd: S, src: &[f32]) -> S::f64s {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(v4) = as_isa::<S, pulp::x86::V4>(simd) {
+                let mask = ((1u16 << src.len().min(8)) - 1) as u8;
+                // SAFETY: the mask enables only the lanes src holds.
+                let half = unsafe { v4.avx512f._mm256_maskz_loadu_ps(mask, src.as_ptr()) };
+                return unsafe { bit_cast(v4.avx512f._mm512_cvtps_pd(half)) };
             }
         }
         widen_generic(simd, src)

@@ -174,7 +174,8 @@ impl SyntheticMatrix {
                             continue;
                         }
                         let q = points[j];
-                        let r2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                        let r2 =
+                            (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
                         if r2 >= re * re {
                             continue;
                         }

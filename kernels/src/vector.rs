@@ -52,9 +52,12 @@ impl<V: Real> WithSimd for Dot<'_, V> {
 /// `x . y`, bit-identical for any thread count.
 pub fn dot<V: Real>(backend: Backend, x: &[V], y: &[V]) -> V {
     assert_eq!(x.len(), y.len(), "dot: length mismatch");
-    reduce_chunks((x, y), CHUNK, &|(x, y)| backend.run(Dot { x, y }), &|a, b| {
-        a + b
-    })
+    reduce_chunks(
+        (x, y),
+        CHUNK,
+        &|(x, y)| backend.run(Dot { x, y }),
+        &|a, b| a + b,
+    )
 }
 
 /// `||x||_2`.

@@ -22,7 +22,12 @@ fn random_vector(n: usize, seed: u64) -> Vec<f64> {
 }
 
 /// Checks `|y_i - ref_i| <= tol * sum_j |a_ij x_j|` for one format, backend and precision.
-fn check_spmv<F: Format, T: Stored<V>, V: Real>(m: &TestMatrix, backend: Backend, build: Backend, tol: f64) {
+fn check_spmv<F: Format, T: Stored<V>, V: Real>(
+    m: &TestMatrix,
+    backend: Backend,
+    build: Backend,
+    tol: f64,
+) {
     let matrix: F::Matrix<T> = assemble(m, &BuildOptions::for_backend::<V>(build));
     let x64 = random_vector(m.rows(), 7);
     let x: Vec<V> = x64.iter().map(|&v| V::from_f64(v)).collect();
@@ -59,7 +64,12 @@ fn check_spmv<F: Format, T: Stored<V>, V: Real>(m: &TestMatrix, backend: Backend
     // The diagonal, exactly as stored.
     let diagonal = matrix.diagonal();
     for (i, &d) in m.diagonal.iter().enumerate() {
-        assert_eq!(diagonal[i].as_f64(), T::from_f64(d).as_f64(), "{} diagonal row {i}", F::NAME);
+        assert_eq!(
+            diagonal[i].as_f64(),
+            T::from_f64(d).as_f64(),
+            "{} diagonal row {i}",
+            F::NAME
+        );
     }
     assert_eq!(matrix.nnz(), m.nnz());
 }
@@ -151,7 +161,14 @@ impl FormatVisitor for Footprint {
 fn memory_footprints_order_as_expected() {
     let mut footprint = Footprint(Vec::new());
     visit_all(&mut footprint);
-    let get = |name: &str| footprint.0.iter().find(|f| f.0 == name).map(|f| f.1).unwrap();
+    let get = |name: &str| {
+        footprint
+            .0
+            .iter()
+            .find(|f| f.0 == name)
+            .map(|f| f.1)
+            .unwrap()
+    };
     let n = mps_poisson(14, 12, 11, 3).rows();
     // Extended ELL saves exactly the diagonal-index array.
     assert_eq!(get("ell") - get("ext-ell"), n * 4);
@@ -176,25 +193,37 @@ impl FormatVisitor for BadRows {
                 }
             }
         });
-        assert!(matches!(
-            overflow.err(),
-            Some(mps_kernels::FormatError::RowOverflow { capacity: 2, .. })
-        ), "{}", F::NAME);
+        assert!(
+            matches!(
+                overflow.err(),
+                Some(mps_kernels::FormatError::RowOverflow { capacity: 2, .. })
+            ),
+            "{}",
+            F::NAME
+        );
         let out_of_range = F::Matrix::<f64>::assemble(&layout, &options, |_, w| {
             w.set_diagonal(1.0);
             w.push(9, -0.1);
         });
-        assert!(matches!(
-            out_of_range.err(),
-            Some(mps_kernels::FormatError::ColumnOutOfRange { col: 9, .. })
-        ), "{}", F::NAME);
+        assert!(
+            matches!(
+                out_of_range.err(),
+                Some(mps_kernels::FormatError::ColumnOutOfRange { col: 9, .. })
+            ),
+            "{}",
+            F::NAME
+        );
         let duplicate = F::Matrix::<f64>::assemble(&layout, &options, |row, w| {
             w.push(row, 1.0);
         });
-        assert!(matches!(
-            duplicate.err(),
-            Some(mps_kernels::FormatError::DuplicateDiagonal { .. })
-        ), "{}", F::NAME);
+        assert!(
+            matches!(
+                duplicate.err(),
+                Some(mps_kernels::FormatError::DuplicateDiagonal { .. })
+            ),
+            "{}",
+            F::NAME
+        );
     }
 }
 
@@ -211,14 +240,16 @@ fn empty_and_single_row_matrices_work() {
         fn visit<F: Format>(&mut self) {
             for backend in Backend::available() {
                 let options = BuildOptions::for_backend::<f64>(backend);
-                let empty = F::Matrix::<f64>::assemble(&RowLayout::uniform(0, 1), &options, |_, _| {})
-                    .unwrap();
+                let empty =
+                    F::Matrix::<f64>::assemble(&RowLayout::uniform(0, 1), &options, |_, _| {})
+                        .unwrap();
                 let mut y: Vec<f64> = Vec::new();
                 empty.spmv(backend, &[], &mut y);
-                let one = F::Matrix::<f64>::assemble(&RowLayout::uniform(1, 1), &options, |_, w| {
-                    w.set_diagonal(2.5)
-                })
-                .unwrap();
+                let one =
+                    F::Matrix::<f64>::assemble(&RowLayout::uniform(1, 1), &options, |_, w| {
+                        w.set_diagonal(2.5)
+                    })
+                    .unwrap();
                 let mut y = [0.0];
                 one.spmv(backend, &[2.0], &mut y);
                 assert_eq!(y, [5.0], "{}", F::NAME);

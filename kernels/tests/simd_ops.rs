@@ -19,12 +19,20 @@ impl<V: Real> WithSimd for GatherAgrees<'_, V> {
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> bool {
         let lanes = V::lanes::<S>();
-        self.idx.chunks_exact(lanes).all(|idx| {
+        let full = self.idx.chunks_exact(lanes).all(|idx| {
             // SAFETY: every index was drawn below base.len().
             let hardware = unsafe { V::gather(simd, self.base, idx) };
             let generic = V::gather_generic(simd, self.base, idx);
             bytemuck::bytes_of(&hardware) == bytemuck::bytes_of(&generic)
-        })
+        });
+        let partial = (0..lanes).all(|len| {
+            let idx = &self.idx[..len];
+            // SAFETY: as above, and len < lanes.
+            let hardware = unsafe { V::gather_partial(simd, self.base, idx) };
+            let generic = V::gather_generic(simd, self.base, idx);
+            bytemuck::bytes_of(&hardware) == bytemuck::bytes_of(&generic)
+        });
+        full && partial
     }
 }
 
@@ -37,11 +45,18 @@ impl WithSimd for WidenAgrees<'_> {
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> bool {
         let lanes = <f64 as Real>::lanes::<S>();
-        self.src.chunks_exact(lanes).all(|src| {
+        let full = self.src.chunks_exact(lanes).all(|src| {
             let hardware = <f32 as Stored<f64>>::load_widened(simd, src);
             let generic = widen_generic(simd, src);
             bytemuck::bytes_of(&hardware) == bytemuck::bytes_of(&generic)
-        })
+        });
+        let partial = (0..lanes).all(|len| {
+            let src = &self.src[..len];
+            let hardware = <f32 as Stored<f64>>::load_widened_partial(simd, src);
+            let generic = widen_generic(simd, src);
+            bytemuck::bytes_of(&hardware) == bytemuck::bytes_of(&generic)
+        });
+        full && partial
     }
 }
 
@@ -52,8 +67,20 @@ fn hardware_gathers_and_widening_equal_the_generic_versions() {
     let base32: Vec<f32> = base64.iter().map(|&v| v as f32).collect();
     let idx: Vec<u32> = (0..1024).map(|_| (rng.next_u64() % 1000) as u32).collect();
     for backend in Backend::available() {
-        assert!(backend.run(GatherAgrees { base: &base64, idx: &idx }), "{backend} f64");
-        assert!(backend.run(GatherAgrees { base: &base32, idx: &idx }), "{backend} f32");
+        assert!(
+            backend.run(GatherAgrees {
+                base: &base64,
+                idx: &idx
+            }),
+            "{backend} f64"
+        );
+        assert!(
+            backend.run(GatherAgrees {
+                base: &base32,
+                idx: &idx
+            }),
+            "{backend} f32"
+        );
         assert!(backend.run(WidenAgrees { src: &base32 }), "{backend} widen");
     }
 }
@@ -115,7 +142,11 @@ fn blas1_kernels_match_scalar_loops() {
             }
             approx::assert_relative_eq!(rz, vector::dot(backend, &y0, &z), max_relative = 1e-12);
             let n2 = vector::norm2(backend, &x);
-            approx::assert_relative_eq!(n2 * n2, vector::dot(backend, &x, &x), max_relative = 1e-12);
+            approx::assert_relative_eq!(
+                n2 * n2,
+                vector::dot(backend, &x, &x),
+                max_relative = 1e-12
+            );
         }
     }
 }

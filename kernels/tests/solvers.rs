@@ -3,7 +3,9 @@
 
 mod common;
 
-use common::{assemble, cholesky_solve, dense_rounded, mps_poisson, random_spd, with_threads, Rng, TestMatrix};
+use common::{
+    assemble, cholesky_solve, dense_rounded, mps_poisson, random_spd, with_threads, Rng, TestMatrix,
+};
 use mps_kernels::formats::{Csr, ExtEll, Format, Sell};
 use mps_kernels::solvers::{solve, Identity, Jacobi, SolveError, SolveOptions};
 use mps_kernels::{Backend, BuildOptions, Real, SolverKind, Stored};
@@ -117,7 +119,9 @@ fn formats_do_not_change_the_iteration_counts() {
     // these well-separated problems.
     let reference = summary::<ExtEll>();
     let strip = |s: &str| -> Vec<String> {
-        s.lines().map(|l| l.split(", residual").next().unwrap().to_string()).collect()
+        s.lines()
+            .map(|l| l.split(", residual").next().unwrap().to_string())
+            .collect()
     };
     assert_eq!(strip(&summary::<Csr>()), strip(&reference));
     assert_eq!(strip(&summary::<Sell>()), strip(&reference));
@@ -136,9 +140,19 @@ fn a_matrix_that_is_not_positive_definite_is_a_breakdown() {
     let a = csr(&m);
     let b = rhs(50);
     let mut x = vec![0.0; 50];
-    let err = solve(Backend::detect(), &a, &b, &mut x, &Identity, &SolveOptions::default())
-        .unwrap_err();
-    assert!(matches!(err, SolveError::Breakdown { iteration: 1, .. }), "{err}");
+    let err = solve(
+        Backend::detect(),
+        &a,
+        &b,
+        &mut x,
+        &Identity,
+        &SolveOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, SolveError::Breakdown { iteration: 1, .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("not symmetric positive definite"));
 }
 
@@ -149,8 +163,15 @@ fn nan_in_the_right_hand_side_is_reported_at_iteration_0() {
     let mut b = rhs(50);
     b[17] = f64::NAN;
     let mut x = vec![0.0; 50];
-    let err = solve(Backend::detect(), &a, &b, &mut x, &Identity, &SolveOptions::default())
-        .unwrap_err();
+    let err = solve(
+        Backend::detect(),
+        &a,
+        &b,
+        &mut x,
+        &Identity,
+        &SolveOptions::default(),
+    )
+    .unwrap_err();
     assert_eq!(
         err,
         SolveError::NonFinite {
@@ -195,7 +216,10 @@ fn f32_below_its_precision_floor_stops_and_says_so() {
     assert!(matches!(err, SolveError::Stagnated { .. }), "{err}");
     assert!(err.to_string().contains("floor of f32"), "{err}");
     if let SolveError::Stagnated { iteration, .. } = err {
-        assert!(iteration < 1000, "stopped only after {iteration} iterations");
+        assert!(
+            iteration < 1000,
+            "stopped only after {iteration} iterations"
+        );
     }
 }
 
@@ -205,8 +229,15 @@ fn zero_rhs_and_exact_warm_start_take_no_iterations() {
     let a = csr(&m);
     let backend = Backend::detect();
     let mut x = vec![1.0; 60];
-    let stats = solve(backend, &a, &vec![0.0; 60], &mut x, &Identity, &SolveOptions::default())
-        .unwrap();
+    let stats = solve(
+        backend,
+        &a,
+        &vec![0.0; 60],
+        &mut x,
+        &Identity,
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(stats.iterations, 0);
     assert!(x.iter().all(|&v| v == 0.0));
 
@@ -229,7 +260,21 @@ fn mismatched_lengths_are_an_error() {
     let m = random_spd(10, 3, 3);
     let a = csr(&m);
     let mut x = vec![0.0; 9];
-    let err = solve(Backend::detect(), &a, &rhs(10), &mut x, &Identity, &SolveOptions::default())
-        .unwrap_err();
-    assert_eq!(err, SolveError::DimensionMismatch { rows: 10, b: 10, x: 9 });
+    let err = solve(
+        Backend::detect(),
+        &a,
+        &rhs(10),
+        &mut x,
+        &Identity,
+        &SolveOptions::default(),
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        SolveError::DimensionMismatch {
+            rows: 10,
+            b: 10,
+            x: 9
+        }
+    );
 }

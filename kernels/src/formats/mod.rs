@@ -125,7 +125,11 @@ impl BuildOptions {
 pub trait SparseMatrix<T: Real>: Sized + Send + Sync {
     /// Builds the matrix from the shared row builder; every row is filled by `fill`, in
     /// parallel, as "diagonal, then (column, value) pairs".
-    fn assemble<F>(layout: &RowLayout, options: &BuildOptions, fill: F) -> Result<Self, FormatError>
+    fn assemble<F>(
+        layout: &RowLayout,
+        options: &BuildOptions,
+        fill: F,
+    ) -> Result<Self, FormatError>
     where
         F: Fn(usize, &mut RowWriter<'_, T>) + Sync;
 

@@ -9,11 +9,8 @@ use crate::real::{Real, Stored};
 /// Rows per parallel task: enough work (~10 us) to amortise scheduling.
 const ROWS_PER_TASK: usize = 256;
 
-/// Widest register of any backend, in f32 lanes (AVX-512).
-const MAX_LANES: usize = 16;
-
-/// `sum_k vals[k] * x[cols[k]]`, SIMD over the row with gathers; the tail is padded with
-/// zeros addressing `x[0]` and goes through the same full-width path.
+/// `sum_k vals[k] * x[cols[k]]`, SIMD over the row with gathers; the tail uses masked loads
+/// and a masked gather, so it reads nothing outside the row.
 ///
 /// # Safety
 /// Every `cols[k] < x.len()`, and `x` is not empty when the row is not.
@@ -45,12 +42,8 @@ pub(crate) unsafe fn sparse_row_dot<S: Simd, T: Stored<V>, V: Real>(
         k += lanes;
     }
     if k < n {
-        let mut tail_cols = [0u32; MAX_LANES];
-        let mut tail_vals = [T::zero(); MAX_LANES];
-        tail_cols[..n - k].copy_from_slice(&cols[k..]);
-        tail_vals[..n - k].copy_from_slice(&vals[k..]);
-        let a = T::load_widened(simd, &tail_vals);
-        let xa = V::gather(simd, x, &tail_cols[..lanes]);
+        let a = T::load_widened_partial(simd, &vals[k..]);
+        let xa = V::gather_partial(simd, x, &cols[k..]);
         acc1 = V::vfma(simd, a, xa, acc1);
     }
     V::reduce_sum(simd, V::vadd(simd, acc0, acc1))

@@ -103,7 +103,11 @@ where
     let identity = preconditioner.is_identity();
     let mut r = vec![V::zero(); n];
     let mut q = vec![V::zero(); n];
-    let mut z = if identity { Vec::new() } else { vec![V::zero(); n] };
+    let mut z = if identity {
+        Vec::new()
+    } else {
+        vec![V::zero(); n]
+    };
 
     let mut rel = true_residual(backend, a, b, x, &mut r).as_f64() / b_norm;
     let mut best_true = rel;
@@ -205,7 +209,11 @@ fn restart<V: Real, P: Preconditioner<V>>(
     }
 }
 
-fn stagnated<V: Real>(iteration: usize, relative_residual: f64, options: &SolveOptions) -> SolveError {
+fn stagnated<V: Real>(
+    iteration: usize,
+    relative_residual: f64,
+    options: &SolveOptions,
+) -> SolveError {
     SolveError::Stagnated {
         iteration,
         relative_residual,

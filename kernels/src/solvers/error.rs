@@ -53,7 +53,10 @@ impl fmt::Display for SolveError {
             SolveError::NonFinite {
                 iteration,
                 quantity,
-            } => write!(f, "NaN or infinity in {quantity} at CG iteration {iteration}"),
+            } => write!(
+                f,
+                "NaN or infinity in {quantity} at CG iteration {iteration}"
+            ),
             SolveError::Stagnated {
                 iteration,
                 relative_residual,

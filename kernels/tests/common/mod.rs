@@ -42,7 +42,9 @@ pub fn random_spd(n: usize, max_row: usize, seed: u64) -> TestMatrix {
 
 /// The MPS-like matrix of the tests: the upper part of the box is increasingly surface.
 pub fn mps_poisson(nx: usize, ny: usize, nz: usize, seed: u64) -> TestMatrix {
-    TestMatrix::mps_like(nx, ny, nz, seed, |h| ((h - 0.6).max(0.0) * 2.5).powi(2) * 0.9)
+    TestMatrix::mps_like(nx, ny, nz, seed, |h| {
+        ((h - 0.6).max(0.0) * 2.5).powi(2) * 0.9
+    })
 }
 
 /// Assembles a test matrix in `M` (test matrices are always well formed).
