@@ -1,0 +1,24 @@
+//! Moving Particle Semi-implicit (MPS) simulation of incompressible free-surface flow: the
+//! textbook 3D dam break in O(N), parallel, generic over precision and matrix format.
+//!
+//! - [`scene`]: parameters, lattice constants, the dam-break geometry.
+//! - [`particles`], [`particle_set`]: structure-of-arrays storage with stable ids, and the
+//!   neighbour grid the particles own.
+//! - [`neighbours`]: cell grid with counting sort, the all-pairs baseline, the list type.
+//! - [`stages`]: the steps of the algorithm, one per file.
+//! - [`simulation`]: [`simulation::Simulation`] runs the stages for one time step.
+//! - [`output`]: VTU / PVD / CSV / log / JSON summary, written atomically.
+//! - [`cli`]: the `mps` command line.
+
+pub mod cli;
+pub mod csr;
+pub mod error;
+pub mod neighbours;
+pub mod output;
+pub mod particle_set;
+pub mod particles;
+pub mod scene;
+pub mod simulation;
+pub mod stages;
+pub mod timers;
+pub mod weight;

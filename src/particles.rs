@@ -56,7 +56,7 @@ impl<R: Real> Particles<R> {
             kind: initial.iter().map(|p| p.kind).collect(),
             position: initial
                 .iter()
-                .map(|p| p.position.map(R::from_f64))
+                .map(|p| p.position.map(<R as Real>::from_f64))
                 .collect(),
             velocity: vec![[R::zero(); 3]; n],
             pressure: vec![R::zero(); n],
@@ -70,10 +70,6 @@ impl<R: Real> Particles<R> {
 
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
-    }
-
-    pub fn count(&self, kind: ParticleType) -> usize {
-        self.kind.par_iter().filter(|&&k| k == kind).count()
     }
 
     /// Keeps the particles `order` names, in that order (`new[k] = old[order[k]]`).

@@ -1,0 +1,113 @@
+//! Neighbour search: a cell grid with counting-sort renumbering (O(N)), the all-pairs
+//! baseline (O(N^2)), and the list type both produce.
+//!
+//! The list is built at the largest radius plus a small skin. Stages recompute distances
+//! from the current positions, so one list serves every stage of a step as long as no
+//! particle has moved more than half the spare radius since it was built (Verlet's rule);
+//! [`Neighbourhood::covers`] checks exactly that, which keeps the result identical to a
+//! fresh search.
+
+mod all_pairs;
+mod cell_grid;
+mod list;
+
+pub use all_pairs::all_pairs;
+pub use cell_grid::CellGrid;
+pub use list::{distance2, NeighbourList};
+
+use mps_kernels::Real;
+use rayon::prelude::*;
+
+use crate::particles::{ParticleType, Particles};
+use crate::scene::Aabb;
+
+/// Cells per list radius: half-radius cells scan 5^3 cells of (r/2)^3 instead of 3^3 cells
+/// of r^3, about 40 % fewer candidate pairs.
+const CELLS_PER_RADIUS: f64 = 2.0;
+
+/// A rebuild of the neighbourhood: ghosts dropped, particles renumbered.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Rebuild {
+    /// Particles found outside the domain and removed.
+    pub ghosts: usize,
+}
+
+/// The neighbour grid and list of one particle set, with the positions the list was built at.
+#[derive(Clone, Debug)]
+pub struct Neighbourhood<R> {
+    domain: Aabb,
+    grid: CellGrid,
+    list: NeighbourList,
+    built_at: Vec<[R; 3]>,
+    rebuilds: usize,
+}
+
+impl<R: Real> Neighbourhood<R> {
+    /// A grid over `domain` for lists of radius `list_radius` (not built yet).
+    pub fn new(domain: Aabb, list_radius: f64) -> Self {
+        Neighbourhood {
+            domain,
+            grid: CellGrid::new(&domain, list_radius / CELLS_PER_RADIUS),
+            list: NeighbourList::new(list_radius),
+            built_at: Vec::new(),
+            rebuilds: 0,
+        }
+    }
+
+    pub fn list(&self) -> &NeighbourList {
+        &self.list
+    }
+
+    /// How many times the grid was re-sorted and the list rebuilt.
+    pub fn rebuilds(&self) -> usize {
+        self.rebuilds
+    }
+
+    /// Whether the list still holds every pair within `radius` at the current positions.
+    pub fn covers(&self, particles: &Particles<R>, radius: f64) -> bool {
+        if self.built_at.len() != particles.len() {
+            return false;
+        }
+        let max_move2 = particles
+            .position
+            .par_iter()
+            .zip(&self.built_at)
+            .map(|(p, q)| distance2(p, q).as_f64())
+            .reduce(|| 0.0, f64::max);
+        2.0 * max_move2.sqrt() + radius <= self.list.radius()
+    }
+
+    /// Turns particles outside the domain into ghosts, drops them, renumbers the rest by
+    /// cell (every field travels) and rebuilds the list.
+    pub fn rebuild(&mut self, particles: &mut Particles<R>) -> Rebuild {
+        let domain = self.domain;
+        particles
+            .kind
+            .par_iter_mut()
+            .zip(&particles.position)
+            .filter(|(_, p)| !domain.contains(p.map(Real::as_f64)))
+            .for_each(|(kind, _)| *kind = ParticleType::Ghost);
+        let before = particles.len();
+        let kinds = &particles.kind;
+        let order = self
+            .grid
+            .sort(&particles.position, |i| kinds[i] != ParticleType::Ghost);
+        particles.reorder(&order);
+        let kinds = &particles.kind;
+        self.grid.fill_list(
+            &particles.position,
+            |i| kinds[i].has_pressure(),
+            &mut self.list,
+        );
+        self.built_at.clone_from(&particles.position);
+        self.rebuilds += 1;
+        Rebuild {
+            ghosts: before - particles.len(),
+        }
+    }
+
+    /// Rebuilds only if the list no longer covers `radius`.
+    pub fn refresh(&mut self, particles: &mut Particles<R>, radius: f64) -> Option<Rebuild> {
+        (!self.covers(particles, radius)).then(|| self.rebuild(particles))
+    }
+}

@@ -1,0 +1,65 @@
+//! The JSON summary of a run: sizes, configuration, timings, solver totals.
+
+use std::io;
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::atomic::write_atomic;
+use crate::timers::PhaseTimes;
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Summary {
+    /// "completed" or "failed".
+    pub status: String,
+    pub error: Option<String>,
+    pub scene: String,
+    pub l0: f64,
+    pub dt: f64,
+    /// Particles at the start: fluid + wall + dummy.
+    pub particles: usize,
+    pub fluid_particles: usize,
+    pub wall_particles: usize,
+    pub dummy_particles: usize,
+    /// Particles removed for leaving the domain.
+    pub ghosts: usize,
+    pub steps: usize,
+    pub simulated_time: f64,
+    /// Wall time of the time loop (outputs included).
+    pub wall_seconds: f64,
+    pub phase_seconds: PhaseTimes,
+    /// Writing VTU / CSV / PVD frames.
+    pub output_seconds: f64,
+    pub cg_iterations_total: usize,
+    pub cg_iterations_mean: f64,
+    pub cg_iterations_max: usize,
+    pub neighbour_rebuilds: usize,
+    /// Largest number of unknowns without a path to the surface in one step.
+    pub isolated_max: usize,
+    pub unknowns_last: usize,
+    pub matrix_nnz_last: usize,
+    pub matrix_bytes_last: usize,
+    /// Peak resident memory of the process (Linux `VmHWM`), when available.
+    pub peak_rss_bytes: Option<u64>,
+    pub backend: String,
+    pub precision: String,
+    pub format: String,
+    pub solver: String,
+    pub tolerance: f64,
+    pub threads: usize,
+}
+
+pub fn write_summary(path: &Path, summary: &Summary) -> io::Result<()> {
+    write_atomic(path, |out| {
+        serde_json::to_writer_pretty(&mut *out, summary)?;
+        writeln!(out)
+    })
+}
+
+/// Peak resident set size from `/proc/self/status`.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}

@@ -1,0 +1,85 @@
+//! Per-step figures of the flow for the log: speed, front, water height at the back wall,
+//! kinetic energy, peak pressure. Reductions are max (order-free) or sums over fixed chunks
+//! added in order, so they are identical for any thread count.
+
+use mps_kernels::Real;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{norm2, sub, Coefficients, MIN_PARTICLES_PER_TASK};
+use crate::neighbours::NeighbourList;
+use crate::particles::{ParticleType, Particles};
+
+/// Particles per partial sum of the kinetic energy (fixed, so the sum has a fixed shape).
+const SUM_CHUNK: usize = 4096;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Diagnostics {
+    /// Largest fluid speed (m/s).
+    pub max_speed: f64,
+    /// Largest x of a fluid particle with a fluid neighbour within the number-density radius
+    /// (so that lone splashes do not count); 0 without such particles.
+    pub front_x: f64,
+    /// Largest y of such a particle within 2 l0 of the back wall x = 0.
+    pub back_height: f64,
+    /// `sum 1/2 m |u|^2` with `m = rho l0^3` (J).
+    pub kinetic_energy: f64,
+    pub max_pressure: f64,
+}
+
+pub fn diagnostics<R: Real>(
+    particles: &Particles<R>,
+    list: &NeighbourList,
+    c: &Coefficients<R>,
+    l0: f64,
+) -> Diagnostics {
+    let pos = &particles.position;
+    let fluid = |i: usize| particles.kind[i] == ParticleType::Fluid;
+    let has_fluid_neighbour = |i: usize| {
+        list.neighbours(i).iter().any(|&j| {
+            fluid(j as usize) && norm2(&sub(&pos[j as usize], &pos[i])) < c.density_radius2
+        })
+    };
+    let max = |a: f64, b: f64| a.max(b);
+    let (front_x, back_height) = (0..particles.len())
+        .into_par_iter()
+        .with_min_len(MIN_PARTICLES_PER_TASK)
+        .filter(|&i| fluid(i) && has_fluid_neighbour(i))
+        .map(|i| {
+            let [x, y, _] = pos[i].map(Real::as_f64);
+            (x, if x < 2.0 * l0 { y } else { 0.0 })
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    let speed2 = |i: usize| norm2(&particles.velocity[i]).as_f64();
+    let max_speed = (0..particles.len())
+        .into_par_iter()
+        .filter(|&i| fluid(i))
+        .map(speed2)
+        .reduce(|| 0.0, max)
+        .sqrt();
+    let mass = c.density.as_f64() * l0.powi(3);
+    let partial: Vec<f64> = particles
+        .velocity
+        .par_chunks(SUM_CHUNK)
+        .zip(particles.kind.par_chunks(SUM_CHUNK))
+        .map(|(u, kind)| {
+            u.iter()
+                .zip(kind)
+                .filter(|(_, &k)| k == ParticleType::Fluid)
+                .map(|(u, _)| norm2(u).as_f64())
+                .sum()
+        })
+        .collect();
+    let max_pressure = particles
+        .pressure
+        .par_iter()
+        .map(|p| p.as_f64())
+        .reduce(|| 0.0, max);
+    Diagnostics {
+        max_speed,
+        front_x,
+        back_height,
+        kinetic_energy: 0.5 * mass * partial.iter().sum::<f64>(),
+        max_pressure,
+    }
+}

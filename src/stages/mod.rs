@@ -1,0 +1,83 @@
+//! The stages of one MPS time step, each a function of the particles and their neighbour
+//! list (no global state, so that the same stages can later run per MPI rank with halos).
+
+pub mod boundary;
+pub mod collision;
+pub mod diagnostics;
+pub mod gravity_viscosity;
+pub mod movement;
+pub mod number_density;
+pub mod pressure_gradient;
+pub mod pressure_solve;
+pub mod pressure_system;
+
+use mps_kernels::Real;
+
+use crate::scene::{LatticeConstants, Parameters, DIM};
+
+/// Particles per parallel task in the per-particle loops.
+pub(crate) const MIN_PARTICLES_PER_TASK: usize = 256;
+
+/// The scene's constants in the working precision, combined once.
+#[derive(Clone, Copy, Debug)]
+pub struct Coefficients<R> {
+    pub dt: R,
+    pub density: R,
+    pub gravity: [R; 3],
+    pub density_radius: R,
+    pub density_radius2: R,
+    pub laplacian_radius: R,
+    pub laplacian_radius2: R,
+    pub collision_distance2: R,
+    pub restitution: R,
+    /// `nu 2d / (lambda n0_lap)`; `None` when nu = 0, which skips the viscosity loop.
+    pub viscosity: Option<R>,
+    /// `2d / (lambda n0_lap) / rho`: the Laplacian coefficient of the pressure matrix.
+    pub laplacian: R,
+    /// `kappa / dt^2`, added to every diagonal.
+    pub compressibility: R,
+    /// `d / n0`, n0 at the gradient radius.
+    pub gradient: R,
+    pub n0: R,
+    /// `beta n0`: below it a particle is on the free surface.
+    pub surface_density: R,
+    /// `gamma / dt^2 / n0`: the source term is this times `n - n0`.
+    pub source: R,
+}
+
+impl<R: Real> Coefficients<R> {
+    pub fn new(p: &Parameters, k: &LatticeConstants) -> Self {
+        let r = <R as Real>::from_f64;
+        let dim = DIM as f64;
+        let laplacian = 2.0 * dim / (k.lambda * k.n0_laplacian);
+        Coefficients {
+            dt: r(p.dt),
+            density: r(p.density),
+            gravity: p.gravity.map(r),
+            density_radius: r(p.density_radius()),
+            density_radius2: r(p.density_radius().powi(2)),
+            laplacian_radius: r(p.laplacian_radius()),
+            laplacian_radius2: r(p.laplacian_radius().powi(2)),
+            collision_distance2: r(p.collision_distance().powi(2)),
+            restitution: r(p.restitution),
+            viscosity: (p.kinematic_viscosity != 0.0).then(|| r(p.kinematic_viscosity * laplacian)),
+            laplacian: r(laplacian / p.density),
+            compressibility: r(p.compressibility / (p.dt * p.dt)),
+            gradient: r(dim / k.n0_density),
+            n0: r(k.n0_density),
+            surface_density: r(p.surface_threshold * k.n0_density),
+            source: r(p.relaxation / (p.dt * p.dt) / k.n0_density),
+        }
+    }
+}
+
+/// `b - a`.
+#[inline(always)]
+pub(crate) fn sub<R: Real>(b: &[R; 3], a: &[R; 3]) -> [R; 3] {
+    [b[0] - a[0], b[1] - a[1], b[2] - a[2]]
+}
+
+#[inline(always)]
+pub(crate) fn norm2<R: Real>(v: &[R; 3]) -> R {
+    v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+}

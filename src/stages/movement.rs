@@ -1,0 +1,64 @@
+//! Steps 3 and 7: moving the fluid explicitly, then by the pressure correction.
+
+use mps_kernels::Real;
+use rayon::prelude::*;
+
+use super::MIN_PARTICLES_PER_TASK;
+use crate::particles::{ParticleType, Particles};
+
+/// `u += a dt; x += u dt` for fluid particles.
+pub fn move_explicit<R: Real>(particles: &mut Particles<R>, acceleration: &[[R; 3]], dt: R) {
+    for_each_fluid(particles, acceleration, |x, u, a| {
+        for k in 0..3 {
+            u[k] += a[k] * dt;
+            x[k] += u[k] * dt;
+        }
+    });
+}
+
+/// `u += a dt; x += a dt^2` for fluid particles (the pressure correction).
+pub fn move_pressure<R: Real>(particles: &mut Particles<R>, acceleration: &[[R; 3]], dt: R) {
+    for_each_fluid(particles, acceleration, |x, u, a| {
+        for k in 0..3 {
+            u[k] += a[k] * dt;
+            x[k] += a[k] * dt * dt;
+        }
+    });
+}
+
+/// Applies `update(x, u, a)` to every fluid particle, in parallel.
+fn for_each_fluid<R, F>(particles: &mut Particles<R>, acceleration: &[[R; 3]], update: F)
+where
+    R: Real,
+    F: Fn(&mut [R; 3], &mut [R; 3], &[R; 3]) + Sync,
+{
+    let Particles {
+        kind,
+        position,
+        velocity,
+        ..
+    } = particles;
+    position
+        .par_iter_mut()
+        .zip(velocity.par_iter_mut())
+        .zip(kind.par_iter())
+        .zip(acceleration.par_iter())
+        .with_min_len(MIN_PARTICLES_PER_TASK)
+        .for_each(|(((x, u), kind), a)| {
+            if *kind == ParticleType::Fluid {
+                update(x, u, a);
+            }
+        });
+}
+
+/// The first non-finite position or velocity, if any: reported instead of propagating NaN.
+pub fn first_non_finite<R: Real>(particles: &Particles<R>) -> Option<(u32, &'static str)> {
+    let finite = |v: &[R; 3]| v.iter().all(|x| x.is_finite());
+    particles
+        .position
+        .par_iter()
+        .zip(&particles.velocity)
+        .zip(&particles.id)
+        .find_first(|((x, u), _)| !finite(x) || !finite(u))
+        .map(|((x, _), &id)| (id, if finite(x) { "velocity" } else { "position" }))
+}

@@ -1,0 +1,68 @@
+//! The first 20 steps of the textbook case (l0 = 0.075), pinned by a snapshot and identical
+//! for every SIMD backend and thread count in f64.
+
+use mps::scene::dam_break_3d;
+use mps::simulation::{Simulation, SolverSettings};
+use mps_kernels::formats::ExtEll;
+use mps_kernels::{Backend, SolveOptions, SolverKind};
+use serde::Serialize;
+
+#[derive(Debug, PartialEq, Serialize)]
+struct Step {
+    step: usize,
+    cg_iterations: usize,
+    /// Pa, rounded to 1 Pa.
+    max_pressure: i64,
+    /// m/s, to 4 decimals.
+    max_speed: String,
+    /// m, to 4 decimals.
+    front_x: String,
+}
+
+fn first_steps(backend: Backend, threads: usize, steps: usize) -> Vec<Step> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let scene = dam_break_3d::scene(dam_break_3d::L0);
+        let solver = SolverSettings {
+            kind: SolverKind::Cg,
+            options: SolveOptions::default(),
+        };
+        let mut sim = Simulation::<f64, f64, ExtEll>::new(&scene, backend, solver);
+        (0..steps)
+            .map(|_| {
+                let r = sim.step().expect("the textbook case runs");
+                let d = r.diagnostics;
+                Step {
+                    step: r.step,
+                    cg_iterations: r.cg_iterations,
+                    max_pressure: d.max_pressure.round() as i64,
+                    max_speed: format!("{:.4}", d.max_speed),
+                    front_x: format!("{:.4}", d.front_x),
+                }
+            })
+            .collect()
+    })
+}
+
+#[test]
+fn first_20_steps_of_the_textbook_case() {
+    let reference = first_steps(Backend::Scalar, 1, 20);
+    for backend in Backend::available() {
+        for threads in [1, 2] {
+            assert_eq!(
+                first_steps(backend, threads, 20),
+                reference,
+                "{backend}, {threads} threads"
+            );
+        }
+    }
+    // Physics sanity: the solver works, the pressure is hydrostatic-sized, the front moves.
+    assert!(reference.iter().all(|s| s.cg_iterations > 0));
+    let last = reference.last().unwrap();
+    assert!((1_000..20_000).contains(&last.max_pressure), "{last:?}");
+    assert!(last.front_x.parse::<f64>().unwrap() > reference[0].front_x.parse::<f64>().unwrap());
+    insta::assert_yaml_snapshot!(reference);
+}
