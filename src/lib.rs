@@ -8,8 +8,10 @@
 //! - [`stages`]: the steps of the algorithm, one per file.
 //! - [`simulation`]: [`simulation::Simulation`] runs the stages for one time step.
 //! - [`output`]: VTU / PVD / CSV / log / JSON summary, written atomically.
-//! - [`cli`]: the `mps` command line.
+//! - [`cli`]: the `mps` command line; [`bench`]: `mps bench`, the paper reproduced;
+//!   [`plot`]: PNG charts of results.
 
+pub mod bench;
 pub mod cli;
 pub mod csr;
 pub mod error;
@@ -17,6 +19,7 @@ pub mod neighbours;
 pub mod output;
 pub mod particle_set;
 pub mod particles;
+pub mod plot;
 pub mod scene;
 pub mod simulation;
 pub mod stages;

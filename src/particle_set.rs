@@ -2,7 +2,7 @@
 
 use mps_kernels::Real;
 
-use crate::neighbours::Neighbourhood;
+use crate::neighbours::{Neighbourhood, SearchMethod};
 use crate::particles::Particles;
 use crate::scene::Scene;
 
@@ -19,12 +19,12 @@ pub struct ParticleSet<R> {
 
 impl<R: Real> ParticleSet<R> {
     /// The scene's particles with a grid over its domain (the list is built on first use).
-    pub fn new(scene: &Scene) -> Self {
+    pub fn new(scene: &Scene, search: SearchMethod) -> Self {
         let p = &scene.parameters;
         let list_radius = p.laplacian_radius() + SKIN_RATIO * p.l0;
         ParticleSet {
             particles: Particles::from_initial(&scene.particles),
-            neighbourhood: Neighbourhood::new(scene.domain, list_radius),
+            neighbourhood: Neighbourhood::new(scene.domain, list_radius, search),
             ghosts: 0,
         }
     }

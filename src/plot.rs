@@ -29,6 +29,12 @@ fn register_font() {
     });
 }
 
+/// A value with three significant digits, for bar labels.
+fn three_digits(v: f64) -> String {
+    let decimals = (2 - v.abs().max(1e-12).log10().floor() as i32).clamp(0, 6) as usize;
+    format!("{v:.decimals$}")
+}
+
 fn io_error(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
@@ -88,7 +94,7 @@ pub fn stacked_bars(
         }
         chart
             .draw_series(std::iter::once(Text::new(
-                format!("{bottom:.3}"),
+                three_digits(bottom),
                 (x0, bottom + top * 0.02),
                 ("sans-serif", 14),
             )))

@@ -10,6 +10,7 @@ use mps_kernels::{
 use serde::Serialize;
 
 use crate::error::{Cause, SimulationError};
+use crate::neighbours::SearchMethod;
 use crate::particle_set::ParticleSet;
 use crate::particles::Particles;
 use crate::scene::{Parameters, Scene};
@@ -63,11 +64,21 @@ pub struct Simulation<R: Real, T: Stored<R>, F: Format> {
 }
 
 impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
+    /// A simulation with the O(N) cell-grid neighbour search.
     pub fn new(scene: &Scene, backend: Backend, solver: SolverSettings) -> Self {
+        Self::with_search(scene, backend, solver, SearchMethod::CellGrid)
+    }
+
+    pub fn with_search(
+        scene: &Scene,
+        backend: Backend,
+        solver: SolverSettings,
+        search: SearchMethod,
+    ) -> Self {
         Simulation {
             parameters: scene.parameters.clone(),
             coefficients: Coefficients::new(&scene.parameters, &scene.constants),
-            set: ParticleSet::new(scene),
+            set: ParticleSet::new(scene, search),
             backend,
             solver,
             build_options: BuildOptions::for_backend::<R>(backend),

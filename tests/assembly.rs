@@ -31,7 +31,7 @@ fn system() -> System {
         sim.step().unwrap();
     }
     let mut particles = sim.particles().clone();
-    let mut hood = Neighbourhood::new(scene.domain, 3.2 * scene.parameters.l0);
+    let mut hood = Neighbourhood::new(scene.domain, 3.2 * scene.parameters.l0, Default::default());
     hood.rebuild(&mut particles);
     let c = Coefficients::new(&scene.parameters, &scene.constants);
     number_density::number_density(&mut particles, hood.list(), &c);

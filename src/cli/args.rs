@@ -6,6 +6,7 @@ use clap::builder::PossibleValuesParser;
 use clap::{Args, Parser, Subcommand};
 use mps_kernels::{Precision, SolverKind, FORMAT_NAMES};
 
+use crate::neighbours::SearchMethod;
 use crate::scene::SCENE_NAMES;
 
 #[derive(Debug, Parser)]
@@ -29,6 +30,8 @@ pub enum Command {
     Run(Box<RunArgs>),
     /// Show the CPU features, the SIMD backend chosen, and the precisions and formats built in.
     Info,
+    /// Benchmarks: the paper's configurations side by side, and particle-count scaling.
+    Bench(crate::bench::BenchArgs),
 }
 
 #[derive(Debug, Clone, Args)]
@@ -86,6 +89,10 @@ pub struct RunArgs {
     /// Also write each frame as CSV (id,type,x,y,z,u,v,w,p,n).
     #[arg(long)]
     pub particles_csv: bool,
+
+    /// Neighbour search: the O(N) cell grid, or the paper's O(N^2) all-pairs baseline.
+    #[arg(long, default_value = "cell-grid", hide = true, value_parser = PossibleValuesParser::new(SearchMethod::NAMES))]
+    pub search: String,
 
     /// Write a JSON summary of the run to this file.
     #[arg(long, value_name = "FILE.json")]

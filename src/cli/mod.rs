@@ -66,6 +66,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = select_backend(cli.simd.as_deref()).and_then(|backend| match &cli.command {
         Command::Run(args) => run(args, backend),
+        Command::Bench(args) => crate::bench::bench(args, backend),
         Command::Info => {
             info::info(backend);
             Ok(())

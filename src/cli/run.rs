@@ -9,6 +9,7 @@ use mps_kernels::formats::visit_named;
 use mps_kernels::{Backend, Format, FormatVisitor, Precision, Real, SolveOptions, Stored};
 
 use super::{CliError, RunArgs};
+use crate::neighbours::SearchMethod;
 use crate::output::log::StepLog;
 use crate::output::summary::{peak_rss_bytes, write_summary, Summary};
 use crate::output::FrameSeries;
@@ -33,6 +34,7 @@ struct RunConfig {
     format: String,
     solver: SolverSettings,
     backend: Backend,
+    search: SearchMethod,
     output: Option<OutputSettings>,
     summary: Option<PathBuf>,
 }
@@ -73,6 +75,7 @@ impl RunConfig {
                 },
             },
             backend,
+            search: args.search.parse().map_err(CliError::Usage)?,
             output: (!args.no_output).then(|| OutputSettings {
                 dir: args.output.clone(),
                 every: args.output_every as usize,
@@ -180,7 +183,12 @@ struct RunOutput {
 
 fn drive<R: Real, T: Stored<R>, F: Format>(config: &RunConfig) -> Result<(), CliError> {
     let scene = &config.scene;
-    let mut sim = Simulation::<R, T, F>::new(scene, config.backend, config.solver.clone());
+    let mut sim = Simulation::<R, T, F>::with_search(
+        scene,
+        config.backend,
+        config.solver.clone(),
+        config.search,
+    );
     let mut output = match &config.output {
         Some(o) => {
             let mut frames = FrameSeries::create(&o.dir, o.csv)

@@ -25,6 +25,30 @@ use crate::scene::Aabb;
 /// of r^3, about 40 % fewer candidate pairs.
 const CELLS_PER_RADIUS: f64 = 2.0;
 
+/// How the neighbour list is built: the O(N) cell grid, or the paper's O(N^2) all-pairs loop
+/// (kept to reproduce its baseline in benchmarks; both give the same list).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SearchMethod {
+    #[default]
+    CellGrid,
+    AllPairs,
+}
+
+impl SearchMethod {
+    pub const NAMES: [&'static str; 2] = ["cell-grid", "all-pairs"];
+}
+
+impl std::str::FromStr for SearchMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "cell-grid" => Ok(SearchMethod::CellGrid),
+            "all-pairs" => Ok(SearchMethod::AllPairs),
+            _ => Err(format!("unknown search '{s}': expected cell-grid or all-pairs")),
+        }
+    }
+}
+
 /// A rebuild of the neighbourhood: ghosts dropped, particles renumbered.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Rebuild {
@@ -40,17 +64,19 @@ pub struct Neighbourhood<R> {
     list: NeighbourList,
     built_at: Vec<[R; 3]>,
     rebuilds: usize,
+    search: SearchMethod,
 }
 
 impl<R: Real> Neighbourhood<R> {
     /// A grid over `domain` for lists of radius `list_radius` (not built yet).
-    pub fn new(domain: Aabb, list_radius: f64) -> Self {
+    pub fn new(domain: Aabb, list_radius: f64, search: SearchMethod) -> Self {
         Neighbourhood {
             domain,
             grid: CellGrid::new(&domain, list_radius / CELLS_PER_RADIUS),
             list: NeighbourList::new(list_radius),
             built_at: Vec::new(),
             rebuilds: 0,
+            search,
         }
     }
 
@@ -94,11 +120,16 @@ impl<R: Real> Neighbourhood<R> {
             .sort(&particles.position, |i| kinds[i] != ParticleType::Ghost);
         particles.reorder(&order);
         let kinds = &particles.kind;
-        self.grid.fill_list(
-            &particles.position,
-            |i| kinds[i].has_pressure(),
-            &mut self.list,
-        );
+        let has_row = |i: usize| kinds[i].has_pressure();
+        match self.search {
+            SearchMethod::CellGrid => {
+                self.grid
+                    .fill_list(&particles.position, has_row, &mut self.list)
+            }
+            SearchMethod::AllPairs => {
+                self.list = all_pairs(&particles.position, has_row, self.list.radius())
+            }
+        }
         self.built_at.clone_from(&particles.position);
         self.rebuilds += 1;
         Rebuild {
