@@ -7,11 +7,14 @@
 //! - [`neighbours`]: cell grid with counting sort, the all-pairs baseline, the list type.
 //! - [`stages`]: the steps of the algorithm, one per file.
 //! - [`simulation`]: [`simulation::Simulation`] runs the stages for one time step.
-//! - [`output`]: VTU / PVD / CSV / log / JSON summary, written atomically.
+//! - [`output`]: VTU / PVD / CSV / log / JSON summary, written atomically; [`checkpoint`]:
+//!   the state a resumed run continues from, bit-identically.
 //! - [`cli`]: the `mps` command line; [`bench`]: `mps bench`, the paper reproduced;
 //!   [`plot`]: PNG charts of results.
 
 pub mod bench;
+pub mod checkpoint;
+pub mod child;
 pub mod cli;
 pub mod csr;
 pub mod error;
@@ -19,9 +22,11 @@ pub mod neighbours;
 pub mod output;
 pub mod particle_set;
 pub mod particles;
+pub mod results;
 pub mod plot;
 pub mod scene;
 pub mod simulation;
 pub mod stages;
 pub mod timers;
+pub mod validation;
 pub mod weight;

@@ -2,18 +2,15 @@
 //! count scaling of its Table 2 (`scale`). Each configuration runs as a child `mps run`, and
 //! the results go to docs/results/ as Markdown, JSON and PNG charts.
 
-mod child;
-mod machine;
 mod paper;
 mod scale;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use mps_kernels::Backend;
 
 use crate::cli::CliError;
-use crate::output::atomic::write_atomic;
 
 /// The paper's run length: 2 s at dt = 3 ms.
 pub const FULL_STEPS: usize = 667;
@@ -88,28 +85,6 @@ pub struct BenchSettings {
     pub particles: usize,
     pub steps: Steps,
     pub out_dir: PathBuf,
-}
-
-impl BenchSettings {
-    /// A scratch directory for the child runs' summaries.
-    pub fn scratch(&self) -> Result<PathBuf, CliError> {
-        scratch_dir()
-    }
-}
-
-fn scratch_dir() -> Result<PathBuf, CliError> {
-    let dir = std::env::temp_dir().join(format!("mps-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
-    Ok(dir)
-}
-
-/// Writes a result file atomically, creating its directory.
-pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
-    }
-    write_atomic(path, |out| out.write_all(text.as_bytes()))
-        .map_err(CliError::io(format!("writing {}", path.display())))
 }
 
 pub fn bench(args: &BenchArgs, backend: Backend) -> Result<(), CliError> {

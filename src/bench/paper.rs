@@ -9,9 +9,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mps_kernels::{Backend, FORMAT_NAMES};
 use serde_json::json;
 
-use super::child::{run_child, Measured};
-use super::machine::Machine;
-use super::{write_text, BenchSettings, FULL_STEPS, PHASES};
+use crate::child::{run_child, Measured};
+use super::{BenchSettings, FULL_STEPS, PHASES};
+use crate::results::{scratch_dir, write_text, Machine};
 use crate::cli::CliError;
 use crate::plot::{stacked_bars, StackedBar};
 
@@ -170,7 +170,7 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
         ProgressStyle::with_template("[{elapsed_precise}] {bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let scratch = settings.scratch()?;
+    let scratch = scratch_dir()?;
     let mut results = Vec::new();
     for (i, config) in configs.into_iter().enumerate() {
         bar.set_message(config.label.clone());

@@ -6,9 +6,9 @@ use std::fmt::Write as _;
 use mps_kernels::Backend;
 use serde_json::json;
 
-use super::child::run_child;
-use super::machine::Machine;
-use super::{scratch_dir, write_text, ScaleArgs, FULL_STEPS};
+use crate::child::run_child;
+use super::{ScaleArgs, FULL_STEPS};
+use crate::results::{scratch_dir, write_text, Machine};
 use crate::cli::CliError;
 
 /// Table 2 of the paper: 32 threads, AVX-512, whole run of 667 steps.

@@ -32,12 +32,50 @@ pub enum Command {
     Info,
     /// Benchmarks: the paper's configurations side by side, and particle-count scaling.
     Bench(crate::bench::BenchArgs),
+    /// Accuracy against Martin & Moyce, Koshizuka & Oka and the hydrostatic tank.
+    Validate(crate::validation::validate::ValidateArgs),
+    /// Speed against error: precision x tolerance x solver x format against a reference run.
+    Study(crate::validation::study::StudyArgs),
+    /// Print a built-in scene as TOML (a file that reproduces it exactly), or list them.
+    Scene(SceneArgs),
+    /// Continue a run from the checkpoint in its output directory.
+    Resume(ResumeArgs),
+    /// The stability suite at full size; writes a Markdown report.
+    HardCases(HardCasesArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SceneArgs {
+    /// Built-in scene (none: list them).
+    #[arg(value_parser = PossibleValuesParser::new(SCENE_NAMES))]
+    pub name: Option<String>,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ResumeArgs {
+    /// The output directory of the interrupted run (it holds checkpoint.mps).
+    pub dir: PathBuf,
+
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct HardCasesArgs {
+    /// Where the report goes.
+    #[arg(long, default_value = "docs/results/hard-cases.md")]
+    pub report: PathBuf,
+
+    /// The small sizes of the test suite instead of the full ones.
+    #[arg(long)]
+    pub quick: bool,
 }
 
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
-    /// Built-in scene.
-    #[arg(long, default_value = SCENE_NAMES[0], value_parser = PossibleValuesParser::new(SCENE_NAMES))]
+    /// Built-in scene name (see `mps scene`) or a TOML scene file.
+    #[arg(long, default_value = SCENE_NAMES[0], value_name = "NAME|FILE.toml")]
     pub scene: String,
 
     /// Particle spacing l0 in metres (default: the 30,976-particle preset, 0.075 / 4).
@@ -52,9 +90,9 @@ pub struct RunArgs {
     #[arg(long)]
     pub steps: Option<usize>,
 
-    /// Simulated end time in seconds.
-    #[arg(long, default_value_t = 2.0)]
-    pub end_time: f64,
+    /// Simulated end time in seconds (default: the scene's, 2 s for the dam break).
+    #[arg(long)]
+    pub end_time: Option<f64>,
 
     #[arg(long, default_value = "f64", value_parser = PossibleValuesParser::new(Precision::NAMES))]
     pub precision: String,
@@ -63,12 +101,13 @@ pub struct RunArgs {
     #[arg(long, default_value = "ext-ell", value_parser = PossibleValuesParser::new(FORMAT_NAMES))]
     pub format: String,
 
-    #[arg(long, default_value = "cg", value_parser = PossibleValuesParser::new(SolverKind::NAMES))]
-    pub solver: String,
+    /// Pressure solver (default: the scene's, cg).
+    #[arg(long, value_parser = PossibleValuesParser::new(SolverKind::NAMES))]
+    pub solver: Option<String>,
 
-    /// Relative residual tolerance of the pressure solve.
-    #[arg(long, default_value_t = 1e-8)]
-    pub tol: f64,
+    /// Relative residual tolerance of the pressure solve (default: the scene's, 1e-8).
+    #[arg(long)]
+    pub tol: Option<f64>,
 
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
@@ -78,9 +117,13 @@ pub struct RunArgs {
     #[arg(long, default_value = "out")]
     pub output: PathBuf,
 
-    /// Write a frame every K steps (and at the first and last step).
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
-    pub output_every: u64,
+    /// Write a frame every K steps (and at the first and last step; default: the scene's, 20).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub output_every: Option<u64>,
+
+    /// Write OUTPUT/checkpoint.mps every K steps (`mps resume OUTPUT` continues from it).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
 
     /// Write no frames and no log (the summary is still written if asked for).
     #[arg(long)]

@@ -1,5 +1,6 @@
 //! Runs one configuration as a child `mps run` process and reads back its JSON summary, so
-//! every configuration gets a fresh process: its own thread pool, heap and memory peak.
+//! every configuration of a benchmark or study gets a fresh process: its own thread pool,
+//! heap and memory peak, and the outputs a user would get.
 
 use std::path::Path;
 use std::process::{Command, Stdio};

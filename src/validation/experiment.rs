@@ -1,0 +1,90 @@
+//! The experimental reference data of `../shared/validation/`: CSV files whose `#` lines give
+//! the source and definitions, then one header row, then numbers (optionally a `series`
+//! column that names several curves in one file).
+
+use std::path::Path;
+
+/// One curve of a reference file, as (abscissa, ordinate) pairs in file order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    pub series: Option<String>,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Why a reference file could not be used.
+#[derive(Debug)]
+pub enum DataError {
+    Io(std::io::Error),
+    Malformed { line: usize, reason: String },
+}
+
+impl std::fmt::Display for DataError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DataError::Io(e) => write!(f, "{e}"),
+            DataError::Malformed { line, reason } => write!(f, "line {line}: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for DataError {}
+
+/// Parses a reference CSV: `#` lines and blank lines are skipped, the first other line is the
+/// header; the last two columns are the abscissa and ordinate, a leading `series` column
+/// (if any) splits the rows into curves.
+pub fn parse(text: &str) -> Result<Vec<Curve>, DataError> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let (_, header) = lines.next().ok_or(DataError::Malformed {
+        line: 0,
+        reason: "no header row".into(),
+    })?;
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let has_series = columns.first() == Some(&"series");
+    let numeric = if has_series { 1 } else { 0 };
+    if columns.len() != numeric + 2 {
+        return Err(DataError::Malformed {
+            line: 1,
+            reason: format!("expected two numeric columns, header is '{header}'"),
+        });
+    }
+    let mut curves: Vec<Curve> = Vec::new();
+    for (line, row) in lines {
+        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+        if fields.len() != columns.len() {
+            return Err(DataError::Malformed {
+                line,
+                reason: format!("{} fields, header has {}", fields.len(), columns.len()),
+            });
+        }
+        let number = |s: &str| {
+            s.parse::<f64>().map_err(|_| DataError::Malformed {
+                line,
+                reason: format!("'{s}' is not a number"),
+            })
+        };
+        let point = (number(fields[numeric])?, number(fields[numeric + 1])?);
+        let series = has_series.then(|| fields[0].to_string());
+        match curves.last_mut() {
+            Some(curve) if curve.series == series => curve.points.push(point),
+            _ => curves.push(Curve {
+                series,
+                points: vec![point],
+            }),
+        }
+    }
+    Ok(curves)
+}
+
+/// Reads and parses one reference file.
+pub fn read(path: &Path) -> Result<Vec<Curve>, DataError> {
+    parse(&std::fs::read_to_string(path).map_err(DataError::Io)?)
+}
+
+/// The curve called `series` (or the only curve of a file without series).
+pub fn curve<'a>(curves: &'a [Curve], series: Option<&str>) -> Option<&'a Curve> {
+    curves.iter().find(|c| c.series.as_deref() == series)
+}
