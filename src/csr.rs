@@ -18,6 +18,27 @@ struct Block<E, X> {
     data: Vec<X>,
 }
 
+impl<E, X> Block<E, X> {
+    /// Empties the block for a refill.
+    fn begin(&mut self) {
+        self.offsets.clear();
+        self.entries.clear();
+        self.data.clear();
+        self.offsets.push(0);
+    }
+
+    /// Closes the row whose entries were just appended.
+    fn end_row(&mut self, datum: X) {
+        self.data.push(datum);
+        self.offsets.push(self.entries.len() as u32);
+    }
+}
+
+/// The rows of block `b`.
+fn block_rows(b: usize, rows: usize) -> std::ops::Range<usize> {
+    b * ROWS_PER_BLOCK..((b + 1) * ROWS_PER_BLOCK).min(rows)
+}
+
 /// Rows of entries `E`, with one datum `X` per row.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ChunkedRows<E, X> {
@@ -36,6 +57,46 @@ where
     where
         F: Fn(usize, &mut Vec<E>) -> X + Sync,
     {
+        self.resize(rows);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, block)| {
+                block.begin();
+                for i in block_rows(b, rows) {
+                    let datum = fill(i, &mut block.entries);
+                    block.end_row(datum);
+                }
+            });
+    }
+
+    /// Refills rows `0..rows` of `self` and `other` in one pass: `fill(i, out, other_out)`
+    /// appends the entries of row `i` of both and returns their data.
+    pub fn rebuild_pair<E2, X2, F>(&mut self, other: &mut ChunkedRows<E2, X2>, rows: usize, fill: F)
+    where
+        E2: Send + Sync,
+        X2: Send + Sync,
+        F: Fn(usize, &mut Vec<E>, &mut Vec<E2>) -> (X, X2) + Sync,
+    {
+        self.resize(rows);
+        other.resize(rows);
+        self.blocks
+            .par_iter_mut()
+            .zip(other.blocks.par_iter_mut())
+            .enumerate()
+            .for_each(|(b, (block, other))| {
+                block.begin();
+                other.begin();
+                for i in block_rows(b, rows) {
+                    let (datum, other_datum) = fill(i, &mut block.entries, &mut other.entries);
+                    block.end_row(datum);
+                    other.end_row(other_datum);
+                }
+            });
+    }
+
+    /// `rows` rows in as many blocks as they need (the buffers of kept blocks stay).
+    fn resize(&mut self, rows: usize) {
         self.rows = rows;
         let blocks = rows.div_ceil(ROWS_PER_BLOCK);
         self.blocks.truncate(blocks);
@@ -44,20 +105,6 @@ where
             entries: Vec::new(),
             data: Vec::new(),
         });
-        self.blocks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, block)| {
-                block.offsets.clear();
-                block.entries.clear();
-                block.data.clear();
-                block.offsets.push(0);
-                for i in b * ROWS_PER_BLOCK..((b + 1) * ROWS_PER_BLOCK).min(rows) {
-                    let datum = fill(i, &mut block.entries);
-                    block.data.push(datum);
-                    block.offsets.push(block.entries.len() as u32);
-                }
-            });
     }
 
     pub fn len(&self) -> usize {

@@ -24,7 +24,8 @@ impl<R: Real> ParticleSet<R> {
         let list_radius = p.laplacian_radius() + SKIN_RATIO * p.l0;
         ParticleSet {
             particles: Particles::from_initial(&scene.particles),
-            neighbourhood: Neighbourhood::new(scene.domain, list_radius, search),
+            neighbourhood: Neighbourhood::new(scene.domain, list_radius, search)
+                .with_inner_radius(p.density_radius()),
             ghosts: 0,
         }
     }

@@ -152,7 +152,12 @@ pub fn xy_plot(
     register_font();
     let all = || series.iter().flat_map(|s| s.points.iter().copied());
     let (mut x_min, mut x_max, mut y_min, mut y_max) = all().fold(
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
         |(a, b, c, d), (x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
     );
     if !x_min.is_finite() {
@@ -183,14 +188,13 @@ pub fn xy_plot(
         let colour = PALETTE[k % PALETTE.len()];
         let drawn = match s.mark {
             Mark::Line => chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), colour.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    colour.stroke_width(2),
+                ))
                 .map_err(io_error)?,
             Mark::Points => chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .map(|&p| Circle::new(p, 4, colour.filled())),
-                )
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
                 .map_err(io_error)?,
         };
         drawn

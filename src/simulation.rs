@@ -13,7 +13,7 @@ use crate::error::{Cause, SimulationError};
 use crate::neighbours::SearchMethod;
 use crate::particle_set::ParticleSet;
 use crate::particles::Particles;
-use crate::scene::{Parameters, Scene};
+use crate::scene::{LatticeConstants, Parameters, Scene};
 use crate::stages::diagnostics::{diagnostics, Diagnostics};
 use crate::stages::pressure_system::LaplacianRows;
 use crate::stages::{
@@ -51,6 +51,7 @@ pub struct StepReport {
 
 pub struct Simulation<R: Real, T: Stored<R>, F: Format> {
     parameters: Parameters,
+    constants: LatticeConstants,
     coefficients: Coefficients<R>,
     set: ParticleSet<R>,
     backend: Backend,
@@ -77,6 +78,7 @@ impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
     ) -> Self {
         Simulation {
             parameters: scene.parameters.clone(),
+            constants: scene.constants,
             coefficients: Coefficients::new(&scene.parameters, &scene.constants),
             set: ParticleSet::new(scene, search),
             backend,
@@ -101,6 +103,48 @@ impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
     /// Simulated time, accumulated `+= dt` as the textbook does.
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    /// Steps done so far.
+    pub fn steps(&self) -> usize {
+        self.step
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.parameters.dt
+    }
+
+    /// Changes the time step of the next steps (adaptive stepping).
+    pub fn set_dt(&mut self, dt: f64) {
+        if dt != self.parameters.dt {
+            self.parameters.dt = dt;
+            self.coefficients = Coefficients::new(&self.parameters, &self.constants);
+        }
+    }
+
+    /// Continues from a checkpoint: the step count, the time, and the particles in their
+    /// stored order, with the neighbour list rebuilt at the positions it was last built at
+    /// (`built_at`), so that every later refresh decides, and every sum runs, exactly as in
+    /// the run that wrote the checkpoint.
+    pub fn restore(
+        &mut self,
+        step: usize,
+        time: f64,
+        particles: Particles<R>,
+        built_at: Vec<[R; 3]>,
+    ) {
+        self.step = step;
+        self.time = time;
+        self.set.particles = particles;
+        if built_at.len() == self.set.particles.len() {
+            // The particles are in cell order of `built_at`, so the stable re-sort is the
+            // identity and only the list is rebuilt.
+            let ids = self.set.particles.id.clone();
+            let current = std::mem::replace(&mut self.set.particles.position, built_at);
+            self.set.neighbourhood.rebuild(&mut self.set.particles);
+            self.set.particles.position = current;
+            debug_assert_eq!(ids, self.set.particles.id);
+        }
     }
 
     /// Advances one time step; on error the particles are left as they were when it happened.
@@ -128,21 +172,24 @@ impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
         });
         check_finite(&self.set.particles).map_err(|e| fail("explicit move", e))?;
 
-        // 4: collisions.
-        ghosts += times.measure(Phase::Neighbours, || {
-            self.set.refresh(p.collision_distance())
-        });
-        times.measure(Phase::Other, || {
-            let set = &mut self.set;
-            collision::collision(&mut set.particles, set.neighbourhood.list(), &c);
-        });
-        check_finite(&self.set.particles).map_err(|e| fail("collision", e))?;
+        // 4: collisions, unless the scene has no collision model.
+        if p.collision_ratio > 0.0 {
+            ghosts += times.measure(Phase::Neighbours, || {
+                self.set.refresh(p.collision_distance())
+            });
+            times.measure(Phase::Other, || {
+                let set = &mut self.set;
+                collision::collision(&mut set.particles, set.neighbourhood.list(), &c);
+            });
+            check_finite(&self.set.particles).map_err(|e| fail("collision", e))?;
+        }
 
         // 5: pressure.
         ghosts += times.measure(Phase::Neighbours, || self.set.refresh(p.laplacian_radius()));
         let set = &mut self.set;
         times.measure(Phase::Other, || {
-            number_density::number_density(&mut set.particles, set.neighbourhood.list(), &c)
+            let list = set.neighbourhood.list_for(&set.particles, p.density_radius());
+            number_density::number_density(&mut set.particles, list, &c)
         });
         let list = set.neighbourhood.list();
         let (unknowns, isolated, matrix, b) = times.measure(Phase::Assembly, || {
@@ -177,7 +224,7 @@ impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
         times.measure(Phase::Other, || {
             pressure_gradient::pressure_gradient(
                 &set.particles,
-                set.neighbourhood.list(),
+                set.neighbourhood.list_for(&set.particles, p.density_radius()),
                 &c,
                 &mut self.acceleration,
             );

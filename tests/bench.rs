@@ -18,8 +18,12 @@ fn all_pairs_and_cell_grid_searches_give_the_same_run() {
     };
     let backend = Backend::detect();
     let mut grid = Simulation::<f64, f64, ExtEll>::new(&scene, backend, solver.clone());
-    let mut pairs =
-        Simulation::<f64, f64, ExtEll>::with_search(&scene, backend, solver, SearchMethod::AllPairs);
+    let mut pairs = Simulation::<f64, f64, ExtEll>::with_search(
+        &scene,
+        backend,
+        solver,
+        SearchMethod::AllPairs,
+    );
     for _ in 0..15 {
         let (a, b) = (grid.step().unwrap(), pairs.step().unwrap());
         assert_eq!(a.cg_iterations, b.cg_iterations);
@@ -46,18 +50,31 @@ fn bench_paper_quick_writes_tables_json_and_charts() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
 
     let md = std::fs::read_to_string(dir.path().join("paper-quick.md")).unwrap();
-    for config in ["| 1: sequential scalar, all-pairs, dense", "| 2: sequential", "| 3: all threads", "| 4: ours"] {
+    for config in [
+        "| 1: sequential scalar, all-pairs, dense",
+        "| 2: sequential",
+        "| 3: all threads",
+        "| 4: ours",
+    ] {
         assert!(md.contains(config), "missing {config} in\n{md}");
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("paper-quick.json")).unwrap())
-            .unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("paper-quick.json")).unwrap(),
+    )
+    .unwrap();
     let results = json["results"].as_array().unwrap();
     let count = |key: &str| results.iter().filter(|r| r["configuration"] == key).count();
-    assert_eq!([count("1"), count("2"), count("3"), count("4")], [1, 1, 1, 1]);
+    assert_eq!(
+        [count("1"), count("2"), count("3"), count("4")],
+        [1, 1, 1, 1]
+    );
     // Every format x backend x {1, all} threads with CG, plus PCG per format.
     let backends = Backend::available().len();
     assert_eq!(count("5"), FORMAT_NAMES.len() * (2 * backends + 1));

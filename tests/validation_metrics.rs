@@ -6,7 +6,9 @@ use mps::validation::experiment::{curve, parse, read};
 use mps::validation::metrics::{best_shift, interpolate, relative_norms, rms_relative_error};
 
 fn shared(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/validation").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/validation")
+        .join(name)
 }
 
 #[test]
@@ -39,10 +41,16 @@ fn interpolation_and_errors_are_exact_on_lines() {
     assert_eq!(interpolate(&sim, 2.5), Some(6.0));
     assert_eq!(interpolate(&sim, 0.0), Some(1.0));
     assert_eq!(interpolate(&sim, 11.0), None);
-    let exact: Vec<(f64, f64)> = [1.5, 4.0, 7.25].iter().map(|&x| (x, 2.0 * x + 1.0)).collect();
+    let exact: Vec<(f64, f64)> = [1.5, 4.0, 7.25]
+        .iter()
+        .map(|&x| (x, 2.0 * x + 1.0))
+        .collect();
     assert_eq!(rms_relative_error(&sim, &exact, 0.0).rms_relative, 0.0);
     // A reference delayed by 0.5 is recovered by the fitted shift.
-    let delayed: Vec<(f64, f64)> = [2.0, 4.0, 6.0].iter().map(|&x| (x, 2.0 * (x - 0.5) + 1.0)).collect();
+    let delayed: Vec<(f64, f64)> = [2.0, 4.0, 6.0]
+        .iter()
+        .map(|&x| (x, 2.0 * (x - 0.5) + 1.0))
+        .collect();
     assert!(rms_relative_error(&sim, &delayed, 0.0).rms_relative > 0.05);
     let fit = best_shift(&sim, &delayed, 1.0);
     approx::assert_abs_diff_eq!(fit.shift, 0.5, epsilon = 1e-9);

@@ -16,7 +16,12 @@ use crate::cli::CliError;
 pub const FULL_STEPS: usize = 667;
 
 /// Phase names in the order of `Measured::phases_scaled`.
-pub const PHASES: [&str; 4] = ["neighbour search", "assembly (SetMatrix)", "solve (CG)", "other"];
+pub const PHASES: [&str; 4] = [
+    "neighbour search",
+    "assembly (SetMatrix)",
+    "solve (CG)",
+    "other",
+];
 
 #[derive(Debug, Clone, Args)]
 pub struct BenchArgs {
@@ -97,7 +102,9 @@ pub fn bench(args: &BenchArgs, backend: Backend) -> Result<(), CliError> {
                 solve: a.solve_steps.unwrap_or(solve),
             };
             if [steps.dense, steps.baseline, steps.solve].contains(&0) {
-                return Err(CliError::Usage("benchmark step counts must be at least 1".into()));
+                return Err(CliError::Usage(
+                    "benchmark step counts must be at least 1".into(),
+                ));
             }
             let settings = BenchSettings {
                 quick: a.quick,

@@ -9,11 +9,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mps_kernels::{Backend, FORMAT_NAMES};
 use serde_json::json;
 
-use crate::child::{run_child, Measured};
 use super::{BenchSettings, FULL_STEPS, PHASES};
-use crate::results::{scratch_dir, write_text, Machine};
+use crate::child::{run_child, Measured};
 use crate::cli::CliError;
 use crate::plot::{stacked_bars, StackedBar};
+use crate::results::{scratch_dir, write_text, Machine};
 
 /// The paper's figures (Xeon Platinum 8358, 30,976 particles, 667 steps), in seconds.
 struct PaperFigure {
@@ -40,6 +40,16 @@ const PAPER_PARALLEL: PaperFigure = PaperFigure {
     solve: 2.46,
     total: 179.0,
 };
+
+/// The paper's sequential baseline: one thread, no SIMD, all-pairs neighbour loops.
+const SEQUENTIAL_ALL_PAIRS: [&str; 6] = [
+    "--simd",
+    "scalar",
+    "--threads",
+    "1",
+    "--search",
+    "all-pairs",
+];
 
 /// One configuration: what to run and what the paper measured for it.
 struct Config {
@@ -111,7 +121,7 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
             "1",
             "1: sequential scalar, all-pairs, dense + CG".into(),
             s.dense,
-            &["--simd", "scalar", "--threads", "1", "--search", "all-pairs", "--format", "dense"],
+            &[&SEQUENTIAL_ALL_PAIRS[..], &["--format", "dense"]].concat(),
             paper_or_none(&PAPER_DENSE),
         ),
         config(
@@ -119,7 +129,7 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
             "2",
             "2: sequential scalar, all-pairs, ext-ELL + CG".into(),
             s.baseline,
-            &["--simd", "scalar", "--threads", "1", "--search", "all-pairs", "--format", "ext-ell"],
+            &[&SEQUENTIAL_ALL_PAIRS[..], &["--format", "ext-ell"]].concat(),
             paper_or_none(&PAPER_ELL),
         ),
         config(
@@ -127,7 +137,14 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
             "3",
             format!("3: all threads {best_name}, all-pairs, ext-ELL + CG"),
             s.baseline,
-            &["--simd", best_name, "--search", "all-pairs", "--format", "ext-ell"],
+            &[
+                "--simd",
+                best_name,
+                "--search",
+                "all-pairs",
+                "--format",
+                "ext-ell",
+            ],
             paper_or_none(&PAPER_PARALLEL),
         ),
     ];
@@ -141,7 +158,14 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
                     "5",
                     format!("5: {format} {} threads={threads} cg", backend.name()),
                     steps,
-                    &["--simd", backend.name(), "--threads", threads, "--format", format],
+                    &[
+                        "--simd",
+                        backend.name(),
+                        "--threads",
+                        threads,
+                        "--format",
+                        format,
+                    ],
                     None,
                 ));
             }
@@ -193,21 +217,40 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
             let per_step = |r: &Result| r.measured.solve / r.measured.steps.max(1) as f64;
             per_step(a).total_cmp(&per_step(b))
         })
-        .map(|r| (r.config.arg("--format", "ext-ell"), r.config.arg("--solver", "cg")))
+        .map(|r| {
+            (
+                r.config.arg("--format", "ext-ell"),
+                r.config.arg("--solver", "cg"),
+            )
+        })
         .unwrap_or(("ext-ell".into(), "cg".into()));
-    let label = format!("4: ours, all threads {best_name}, cell grid, {best_format} + {best_solver}");
+    let label =
+        format!("4: ours, all threads {best_name}, cell grid, {best_format} + {best_solver}");
     bar.set_message(label.clone());
     let c4 = config(
         settings,
         "4",
         label,
         FULL_STEPS,
-        &["--simd", best_name, "--format", &best_format, "--solver", &best_solver],
+        &[
+            "--simd",
+            best_name,
+            "--format",
+            &best_format,
+            "--solver",
+            &best_solver,
+        ],
         None,
     );
     let measured = run_child(&c4.args, &scratch, "paper-4")?;
     bar.finish_and_clear();
-    results.insert(3, Result { config: c4, measured });
+    results.insert(
+        3,
+        Result {
+            config: c4,
+            measured,
+        },
+    );
 
     report(settings, best, &results)
 }
@@ -395,7 +438,11 @@ fn report(
             })
         })
         .collect();
-    let name = if settings.quick { "paper-quick" } else { "paper" };
+    let name = if settings.quick {
+        "paper-quick"
+    } else {
+        "paper"
+    };
     let dir = &settings.out_dir;
     write_text(
         &dir.join(format!("{name}.json")),
@@ -417,10 +464,13 @@ fn charts(
     quick: bool,
 ) -> std::result::Result<(), CliError> {
     let ours = |key: &str| {
-        configs.iter().find(|r| r.config.key == key).map(|r| StackedBar {
-            label: format!("ours: config {key}"),
-            segments: r.measured.phases_scaled(FULL_STEPS).to_vec(),
-        })
+        configs
+            .iter()
+            .find(|r| r.config.key == key)
+            .map(|r| StackedBar {
+                label: format!("ours: config {key}"),
+                segments: r.measured.phases_scaled(FULL_STEPS).to_vec(),
+            })
     };
     let paper = |label: &str, p: &PaperFigure| StackedBar {
         label: label.into(),
@@ -439,8 +489,16 @@ fn charts(
         fig5.insert(0, paper("paper: 32 threads", &PAPER_PARALLEL));
     }
     for (file, title, bars) in [
-        (format!("{name}_fig4.png"), "Sequential: dense vs extended ELL (s, 667 steps)", fig4),
-        (format!("{name}_fig5.png"), "Parallel + SIMD (s, 667 steps)", fig5),
+        (
+            format!("{name}_fig4.png"),
+            "Sequential: dense vs extended ELL (s, 667 steps)",
+            fig4,
+        ),
+        (
+            format!("{name}_fig5.png"),
+            "Parallel + SIMD (s, 667 steps)",
+            fig5,
+        ),
     ] {
         stacked_bars(&dir.join(&file), title, "seconds", &PHASES, &bars)
             .map_err(CliError::io(format!("drawing {file}")))?;

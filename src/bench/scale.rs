@@ -6,10 +6,10 @@ use std::fmt::Write as _;
 use mps_kernels::Backend;
 use serde_json::json;
 
-use crate::child::run_child;
 use super::{ScaleArgs, FULL_STEPS};
-use crate::results::{scratch_dir, write_text, Machine};
+use crate::child::run_child;
 use crate::cli::CliError;
+use crate::results::{scratch_dir, write_text, Machine};
 
 /// Table 2 of the paper: 32 threads, AVX-512, whole run of 667 steps.
 fn paper_seconds(particles: usize) -> Option<f64> {
@@ -80,7 +80,8 @@ pub fn scale(args: &ScaleArgs, best: Backend) -> Result<(), CliError> {
          runs shorter than that are scaled per step. Paper: 32 threads of a Xeon Platinum 8358, \
          AVX-512, all-pairs search.\n",
         if args.quick { " --quick" } else { "" },
-        args.steps.map_or(String::new(), |s| format!(" --steps {s}")),
+        args.steps
+            .map_or(String::new(), |s| format!(" --steps {s}")),
         machine.markdown(),
         args.format,
         args.solver
@@ -96,7 +97,8 @@ pub fn scale(args: &ScaleArgs, best: Backend) -> Result<(), CliError> {
         let p = m.phases_scaled(FULL_STEPS);
         let total = m.total_scaled(FULL_STEPS);
         let paper = paper_seconds(*particles);
-        let _ = writeln!(
+        let _ =
+            writeln!(
             md,
             "| {particles} | {threads} | {}{} | {total:.1} | {} | {} | {:.1} | {:.1} | {:.1} | \
              {:.1} | {:.1} | {} | {} |",

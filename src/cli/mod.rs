@@ -24,11 +24,20 @@ pub enum CliError {
     Usage(String),
     Backend(BackendError),
     Simulation(SimulationError),
-    Io { what: String, error: std::io::Error },
+    Io {
+        what: String,
+        error: std::io::Error,
+    },
     /// A scene file (or built-in) that was rejected; `origin` names it.
-    Scene { origin: String, error: SceneError },
+    Scene {
+        origin: String,
+        error: SceneError,
+    },
     /// Ctrl-C: a checkpoint of `step` was written to `dir`.
-    Interrupted { step: usize, dir: std::path::PathBuf },
+    Interrupted {
+        step: usize,
+        dir: std::path::PathBuf,
+    },
 }
 
 impl CliError {

@@ -36,10 +36,14 @@ impl CellGrid {
     /// Cell coordinates, clamped so that points on (or rounding past) the edge stay inside.
     #[inline(always)]
     fn coords<R: Real>(&self, p: &[R; 3]) -> [usize; 3] {
-        std::array::from_fn(|k| {
-            let c = ((p[k].as_f64() - self.origin[k]) / self.cell_size).floor();
-            (c.max(0.0) as usize).min(self.dims[k] - 1)
-        })
+        std::array::from_fn(|k| self.coord(k, p[k].as_f64()))
+    }
+
+    /// The cell coordinate along axis `k` of `x`, clamped to the grid: the saturating cast is
+    /// `floor` clamped at 0, without a libm call.
+    #[inline(always)]
+    fn coord(&self, k: usize, x: f64) -> usize {
+        (((x - self.origin[k]) / self.cell_size) as usize).min(self.dims[k] - 1)
     }
 
     #[inline(always)]
@@ -85,9 +89,15 @@ impl CellGrid {
     }
 
     /// Rebuilds `list` with the neighbours within its radius of each particle `has_row`
-    /// accepts, for positions in the order of the last [`CellGrid::sort`].
-    pub fn fill_list<R, H>(&self, positions: &[[R; 3]], has_row: H, list: &mut NeighbourList)
-    where
+    /// accepts, for positions in the order of the last [`CellGrid::sort`], and `inner` (whose
+    /// radius is at most the list's) with those within its radius, in the same pass.
+    pub fn fill_lists<R, H>(
+        &self,
+        positions: &[[R; 3]],
+        has_row: H,
+        list: &mut NeighbourList,
+        inner: &mut NeighbourList,
+    ) where
         R: Real,
         H: Fn(usize) -> bool + Sync,
     {
@@ -97,10 +107,12 @@ impl CellGrid {
             "the grid describes a different particle order; sort first"
         );
         let radius = list.radius();
+        debug_assert!(inner.radius() <= radius);
         let reach = (radius / self.cell_size).ceil() as isize;
         let radius2 = <R as Real>::from_f64(radius * radius);
+        let inner2 = <R as Real>::from_f64(inner.radius() * inner.radius());
         let prune2 = radius * radius * PRUNE_SLACK;
-        list.rebuild(positions.len(), |i, out| {
+        list.rebuild_with_inner(inner, positions.len(), |i, out, inner_out| {
             if !has_row(i) {
                 return;
             }
@@ -134,19 +146,26 @@ impl CellGrid {
                     // About a quarter of the candidates are kept, a pattern no branch
                     // predictor learns.
                     let start = out.len();
+                    let inner_start = inner_out.len();
                     out.resize(start + (last - first), 0);
-                    let mut kept = start;
+                    inner_out.resize(inner_start + (last - first), 0);
+                    let (mut kept, mut inner_kept) = (start, inner_start);
                     for (j, pj) in (first..last).zip(&positions[first..last]) {
+                        let r2 = distance2(pi, pj);
+                        let other = j != i;
                         out[kept] = j as u32;
-                        kept += usize::from(j != i && distance2(pi, pj) < radius2);
+                        inner_out[inner_kept] = j as u32;
+                        kept += usize::from(other && r2 < radius2);
+                        inner_kept += usize::from(other && r2 < inner2);
                     }
                     out.truncate(kept);
+                    inner_out.truncate(inner_kept);
                 }
             }
         });
     }
 
-    /// A new list of radius `radius` (see [`CellGrid::fill_list`]).
+    /// A new list of radius `radius` (see [`CellGrid::fill_lists`]).
     pub fn neighbour_list<R, H>(
         &self,
         positions: &[[R; 3]],
@@ -158,7 +177,7 @@ impl CellGrid {
         H: Fn(usize) -> bool + Sync,
     {
         let mut list = NeighbourList::new(radius);
-        self.fill_list(positions, has_row, &mut list);
+        self.fill_lists(positions, has_row, &mut list, &mut NeighbourList::new(0.0));
         list
     }
 }

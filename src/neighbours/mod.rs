@@ -11,7 +11,7 @@ mod all_pairs;
 mod cell_grid;
 mod list;
 
-pub use all_pairs::all_pairs;
+pub use all_pairs::{all_pairs, all_pairs_into};
 pub use cell_grid::CellGrid;
 pub use list::{distance2, NeighbourList};
 
@@ -44,7 +44,9 @@ impl std::str::FromStr for SearchMethod {
         match s {
             "cell-grid" => Ok(SearchMethod::CellGrid),
             "all-pairs" => Ok(SearchMethod::AllPairs),
-            _ => Err(format!("unknown search '{s}': expected cell-grid or all-pairs")),
+            _ => Err(format!(
+                "unknown search '{s}': expected cell-grid or all-pairs"
+            )),
         }
     }
 }
@@ -62,6 +64,9 @@ pub struct Neighbourhood<R> {
     domain: Aabb,
     grid: CellGrid,
     list: NeighbourList,
+    /// The pairs of `list` within a smaller radius at `built_at` (none until
+    /// [`Neighbourhood::with_inner_radius`]).
+    inner: NeighbourList,
     built_at: Vec<[R; 3]>,
     rebuilds: usize,
     search: SearchMethod,
@@ -74,19 +79,54 @@ impl<R: Real> Neighbourhood<R> {
             domain,
             grid: CellGrid::new(&domain, list_radius / CELLS_PER_RADIUS),
             list: NeighbourList::new(list_radius),
+            inner: NeighbourList::new(0.0),
             built_at: Vec::new(),
             rebuilds: 0,
             search,
         }
     }
 
+    /// Also keeps, from each rebuild, the pairs within `radius` (at most the list radius):
+    /// while no particle has moved since, a stage of that radius reads these short rows.
+    pub fn with_inner_radius(mut self, radius: f64) -> Self {
+        assert!(radius <= self.list.radius());
+        self.inner = NeighbourList::new(radius);
+        self
+    }
+
+    /// The list (its pairs hold every pair within [`NeighbourList::radius`] at the positions
+    /// of the last rebuild).
     pub fn list(&self) -> &NeighbourList {
         &self.list
+    }
+
+    /// The shortest list that holds every pair within `radius` at the current positions,
+    /// which must be covered (see [`Neighbourhood::refresh`]): the inner list if `radius` is
+    /// within its radius and no particle has moved since the rebuild, else the list.
+    pub fn list_for(&self, particles: &Particles<R>, radius: f64) -> &NeighbourList {
+        let unmoved = || {
+            self.built_at.len() == particles.len()
+                && particles
+                    .position
+                    .par_iter()
+                    .zip(&self.built_at)
+                    .all(|(p, q)| p == q)
+        };
+        if radius <= self.inner.radius() && unmoved() {
+            &self.inner
+        } else {
+            &self.list
+        }
     }
 
     /// How many times the grid was re-sorted and the list rebuilt.
     pub fn rebuilds(&self) -> usize {
         self.rebuilds
+    }
+
+    /// The positions the list was built at (saved in checkpoints).
+    pub fn built_at(&self) -> &[[R; 3]] {
+        &self.built_at
     }
 
     /// Whether the list still holds every pair within `radius` at the current positions.
@@ -121,14 +161,13 @@ impl<R: Real> Neighbourhood<R> {
         particles.reorder(&order);
         let kinds = &particles.kind;
         let has_row = |i: usize| kinds[i].has_pressure();
+        let (list, inner) = (&mut self.list, &mut self.inner);
         match self.search {
             SearchMethod::CellGrid => {
                 self.grid
-                    .fill_list(&particles.position, has_row, &mut self.list)
+                    .fill_lists(&particles.position, has_row, list, inner)
             }
-            SearchMethod::AllPairs => {
-                self.list = all_pairs(&particles.position, has_row, self.list.radius())
-            }
+            SearchMethod::AllPairs => all_pairs_into(&particles.position, has_row, list, inner),
         }
         self.built_at.clone_from(&particles.position);
         self.rebuilds += 1;

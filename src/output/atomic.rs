@@ -31,3 +31,10 @@ pub fn write_atomic(
         }
     }
 }
+
+/// Fails now, before any work, if `path` could not be written later.
+pub fn probe_writable(path: &Path) -> io::Result<()> {
+    let partial = partial_path(path);
+    File::create(&partial)?;
+    fs::remove_file(&partial)
+}

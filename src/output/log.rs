@@ -26,6 +26,22 @@ impl StepLog {
         })
     }
 
+    /// Continues the log of an interrupted run: keeps its rows up to `last_step` (from
+    /// `log.csv`, or `log.csv.partial` if that run never finished) and appends after them.
+    pub fn resume(path: &Path, last_step: usize) -> io::Result<Self> {
+        let partial = partial_path(path);
+        let old = fs::read_to_string(&partial).or_else(|_| fs::read_to_string(path))?;
+        let mut log = StepLog::create(path)?;
+        for row in old.lines().skip(1) {
+            match row.split(',').next().and_then(|s| s.parse::<usize>().ok()) {
+                Some(step) if step <= last_step => writeln!(log.out, "{row}")?,
+                _ => break,
+            }
+        }
+        log.out.flush()?;
+        Ok(log)
+    }
+
     pub fn write(&mut self, r: &StepReport) -> io::Result<()> {
         let d = &r.diagnostics;
         let t = &r.times;

@@ -32,6 +32,18 @@ impl FrameSeries {
         })
     }
 
+    /// Continues a series whose first frames (time, file) were written by an earlier run.
+    pub fn resume(dir: &Path, csv: bool, frames: Vec<(f64, String)>) -> io::Result<Self> {
+        let mut series = FrameSeries::create(dir, csv)?;
+        series.frames = frames;
+        Ok(series)
+    }
+
+    /// (time, file) of the frames written so far.
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
+    }
+
     /// Writes the frame of `step` and updates the collection.
     pub fn write<R: Real>(
         &mut self,

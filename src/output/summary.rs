@@ -10,7 +10,7 @@ use crate::timers::PhaseTimes;
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Summary {
-    /// "completed" or "failed".
+    /// "completed", "failed" or "interrupted".
     pub status: String,
     pub error: Option<String>,
     pub scene: String,
@@ -47,6 +47,12 @@ pub struct Summary {
     pub solver: String,
     pub tolerance: f64,
     pub threads: usize,
+    /// Largest Courant number `max|u| dt / l0` of any step.
+    pub courant_max: f64,
+    /// Steps whose Courant number exceeded the scene's limit.
+    pub courant_violations: usize,
+    /// The checkpoint step this run continued from, if it was resumed.
+    pub resumed_from_step: Option<usize>,
 }
 
 pub fn write_summary(path: &Path, summary: &Summary) -> io::Result<()> {

@@ -20,7 +20,8 @@ pub fn scratch_dir() -> Result<PathBuf, CliError> {
 /// Writes a result file atomically, creating its directory.
 pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
+        std::fs::create_dir_all(dir)
+            .map_err(CliError::io(format!("creating {}", dir.display())))?;
     }
     write_atomic(path, |out| out.write_all(text.as_bytes()))
         .map_err(CliError::io(format!("writing {}", path.display())))

@@ -1,12 +1,23 @@
-//! What is simulated: parameters, the reference constants and the initial particles.
+//! What is simulated: a scene description (TOML), checked, turned into parameters, the
+//! reference constants and the initial particles.
 
+mod builtin;
+pub mod courant;
 pub mod dam_break_3d;
+pub mod description;
+mod geometry;
 mod lattice;
 mod parameters;
+mod validate;
 
+pub use builtin::{builtin, SCENE_NAMES};
+pub use courant::TimeStepping;
+pub use description::SceneDescription;
 pub use lattice::LatticeConstants;
 pub use parameters::{Parameters, DIM};
+pub use validate::{available_memory, validate, BYTES_PER_PARTICLE};
 
+use crate::error::SceneError;
 use crate::particles::ParticleType;
 
 /// An axis-aligned box; particles outside the scene's domain become ghosts.
@@ -32,38 +43,45 @@ pub struct InitialParticle {
 /// A complete initial condition.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    pub name: &'static str,
+    pub name: String,
+    /// What it was built from, at the spacing used (written into checkpoints).
+    pub description: SceneDescription,
     pub parameters: Parameters,
+    pub time: TimeStepping,
     pub constants: LatticeConstants,
     pub particles: Vec<InitialParticle>,
     pub domain: Aabb,
 }
 
 impl Scene {
-    pub fn new(
-        name: &'static str,
-        parameters: Parameters,
-        particles: Vec<InitialParticle>,
-        domain: Aabb,
-    ) -> Self {
+    /// Checks the description (its size against this machine's memory first), then builds it.
+    pub fn new(description: SceneDescription) -> Result<Self, SceneError> {
+        validate(&description, available_memory())?;
+        let l0 = description.particles.spacing;
+        let time = TimeStepping::new(&description, l0)?;
+        let parameters = Parameters::from_description(&description, l0, time.dt_max);
         let constants = LatticeConstants::new(
-            parameters.l0,
+            l0,
             parameters.density_radius(),
             parameters.laplacian_radius(),
         );
-        Scene {
-            name,
+        Ok(Scene {
+            name: description.name.clone(),
+            particles: geometry::particles(&description, l0),
+            domain: geometry::domain(&description, l0),
+            description,
             parameters,
+            time,
             constants,
-            particles,
-            domain,
-        }
+        })
+    }
+
+    /// From TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        Scene::new(SceneDescription::from_toml(text)?)
     }
 
     pub fn count(&self, kind: ParticleType) -> usize {
         self.particles.iter().filter(|p| p.kind == kind).count()
     }
 }
-
-/// The built-in scenes, by `--scene` name.
-pub const SCENE_NAMES: [&str; 1] = [dam_break_3d::NAME];

@@ -2,6 +2,8 @@
 
 use serde::Serialize;
 
+use super::description::{Collision, SceneDescription};
+
 /// Spatial dimension: the `2d` factors of the Laplacian and the `d` of the gradient.
 pub const DIM: usize = 3;
 
@@ -20,7 +22,7 @@ pub struct Parameters {
     pub compressibility: f64,
     /// Relaxation gamma of the source term.
     pub relaxation: f64,
-    /// Collision distance as a multiple of l0.
+    /// Collision distance as a multiple of l0; 0 skips the collision stage.
     pub collision_ratio: f64,
     pub restitution: f64,
     /// Surface threshold beta: `n_i < beta n0` makes a particle a free surface.
@@ -32,21 +34,25 @@ pub struct Parameters {
 }
 
 impl Parameters {
-    /// The textbook values at spacing `l0`.
-    pub fn textbook(l0: f64) -> Self {
+    /// The values a scene description gives, at spacing `l0` and (first) time step `dt`.
+    pub fn from_description(d: &SceneDescription, l0: f64, dt: f64) -> Self {
+        let collision = d.mps.collision.unwrap_or(Collision {
+            distance: 0.0,
+            restitution: 0.0,
+        });
         Parameters {
             l0,
-            dt: 0.003,
-            kinematic_viscosity: 1.0e-6,
-            density: 1000.0,
-            gravity: [0.0, -9.8, 0.0],
-            compressibility: 0.45e-9,
-            relaxation: 0.2,
-            collision_ratio: 0.5,
-            restitution: 0.2,
-            surface_threshold: 0.97,
-            density_radius_ratio: 2.1,
-            laplacian_radius_ratio: 3.1,
+            dt,
+            kinematic_viscosity: d.fluid.viscosity.unwrap_or(0.0),
+            density: d.fluid.density,
+            gravity: d.fluid.gravity,
+            compressibility: d.mps.compressibility.unwrap_or(0.0),
+            relaxation: d.mps.relaxation,
+            collision_ratio: collision.distance,
+            restitution: collision.restitution,
+            surface_threshold: d.mps.surface_threshold,
+            density_radius_ratio: d.mps.density_radius,
+            laplacian_radius_ratio: d.mps.laplacian_radius,
         }
     }
 

@@ -71,7 +71,8 @@ struct Column {
 
 impl Column {
     fn from_frame(path: &Path, l0: f64) -> Result<Self, CliError> {
-        let fluid = read_fluid(path).map_err(CliError::io(format!("reading {}", path.display())))?;
+        let fluid =
+            read_fluid(path).map_err(CliError::io(format!("reading {}", path.display())))?;
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in fluid.values() {
             for k in 0..2 {
@@ -80,7 +81,10 @@ impl Column {
             }
         }
         if fluid.is_empty() {
-            return Err(CliError::Usage(format!("{}: no fluid particles", path.display())));
+            return Err(CliError::Usage(format!(
+                "{}: no fluid particles",
+                path.display()
+            )));
         }
         Ok(Column {
             wall_face: lo[0] - 0.5 * l0,
@@ -221,21 +225,28 @@ pub fn measure_column(
     l0: f64,
     front_until: f64,
 ) -> Result<ColumnErrors, CliError> {
-    let log: Vec<LogRow> =
-        read_log(&dir.join("log.csv")).map_err(CliError::io(format!("reading {}", dir.display())))?;
+    let log: Vec<LogRow> = read_log(&dir.join("log.csv"))
+        .map_err(CliError::io(format!("reading {}", dir.display())))?;
     let column = Column::from_frame(&dir.join("particles_000000.csv"), l0)?;
     let mut front = vec![(0.0, 1.0)];
-    front.extend(
-        log.iter()
-            .map(|r| (case.front_time(column.width, r.time), column.front(r.front_x))),
-    );
+    front.extend(log.iter().map(|r| {
+        (
+            case.front_time(column.width, r.time),
+            column.front(r.front_x),
+        )
+    }));
     let mut height = vec![(0.0, 1.0)];
-    height.extend(
-        log.iter()
-            .map(|r| (case.height_time(column.width, r.time), column.height(r.back_height))),
-    );
+    height.extend(log.iter().map(|r| {
+        (
+            case.height_time(column.width, r.time),
+            column.height(r.back_height),
+        )
+    }));
     let until = |c: Curve| -> Vec<(f64, f64)> {
-        c.points.into_iter().filter(|p| p.0 <= front_until).collect()
+        c.points
+            .into_iter()
+            .filter(|p| p.0 <= front_until)
+            .collect()
     };
     let front_ref = until(reference(case.front_file, None)?);
     let front_error = FitPair::new(&front, &front_ref);

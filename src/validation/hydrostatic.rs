@@ -34,9 +34,11 @@ pub struct HydrostaticRun {
 }
 
 fn extent(fluid: &[FluidParticle]) -> (f64, f64) {
-    fluid.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p.position[1]), hi.max(p.position[1]))
-    })
+    fluid
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.position[1]), hi.max(p.position[1]))
+        })
 }
 
 pub fn run_hydrostatic(l0: f64, end_time: f64, scratch: &Path) -> Result<HydrostaticRun, CliError> {
@@ -77,7 +79,8 @@ pub fn run_hydrostatic(l0: f64, end_time: f64, scratch: &Path) -> Result<Hydrost
     let exact: Vec<f64> = profile.iter().map(|&(d, _)| RHO * G * d).collect();
     let values: Vec<f64> = profile.iter().map(|&(_, p)| p).collect();
     let (pressure_l2, pressure_linf) = relative_norms(&values, &exact);
-    let log = read_log(&dir.join("log.csv")).map_err(CliError::io("reading the hydrostatic log"))?;
+    let log =
+        read_log(&dir.join("log.csv")).map_err(CliError::io("reading the hydrostatic log"))?;
     let max_spurious_speed = log[log.len() * 2 / 3..]
         .iter()
         .map(|r| r.max_speed)

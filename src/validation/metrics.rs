@@ -7,7 +7,11 @@ pub fn interpolate(series: &[(f64, f64)], x: f64) -> Option<f64> {
         return (series.first()?.0 == x).then(|| series[0].1);
     }
     let (a, b) = (series[i - 1], *series.get(i)?);
-    let w = if b.0 > a.0 { (x - a.0) / (b.0 - a.0) } else { 0.0 };
+    let w = if b.0 > a.0 {
+        (x - a.0) / (b.0 - a.0)
+    } else {
+        0.0
+    };
     Some(a.1 + w * (b.1 - a.1))
 }
 
@@ -29,7 +33,11 @@ pub fn rms_relative_error(simulated: &[(f64, f64)], reference: &[(f64, f64)], sh
         })
         .fold((0.0, 0usize), |(s, n), e| (s + e, n + 1));
     Fit {
-        rms_relative: if n > 0 { (sum / n as f64).sqrt() } else { f64::NAN },
+        rms_relative: if n > 0 {
+            (sum / n as f64).sqrt()
+        } else {
+            f64::NAN
+        },
         shift,
         points: n,
     }

@@ -95,7 +95,8 @@ pub fn last_frame_csv(dir: &Path) -> std::io::Result<std::path::PathBuf> {
         .map(|e| e.path())
         .filter(|p| {
             p.extension().is_some_and(|e| e == "csv")
-                && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("particles_"))
+                && p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("particles_"))
         })
         .collect();
     frames.sort();

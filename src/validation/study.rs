@@ -92,7 +92,9 @@ fn position_rms(a: &HashMap<u64, FluidParticle>, reference: &HashMap<u64, FluidP
     let (mut sum, mut n) = (0.0, 0usize);
     for (id, r) in reference {
         if let Some(p) = a.get(id) {
-            sum += (0..3).map(|k| (p.position[k] - r.position[k]).powi(2)).sum::<f64>();
+            sum += (0..3)
+                .map(|k| (p.position[k] - r.position[k]).powi(2))
+                .sum::<f64>();
             n += 1;
         }
     }
@@ -119,7 +121,11 @@ pub fn study(args: &StudyArgs) -> Result<(), CliError> {
     } else {
         &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-8, 1e-10]
     };
-    let formats: &[&'static str] = if args.quick { &["ext-ell"] } else { &["ext-ell", "sell"] };
+    let formats: &[&'static str] = if args.quick {
+        &["ext-ell"]
+    } else {
+        &["ext-ell", "sell"]
+    };
     let run = |name: &str, precision: &str, tol: f64, solver: &str, format: &str| {
         let dir = scratch.join(name);
         let a: Vec<String> = [
@@ -149,7 +155,11 @@ pub fn study(args: &StudyArgs) -> Result<(), CliError> {
     let total = precisions.len() * tolerances.len() * 2 * formats.len() + 1;
     eprintln!(
         "mps study: {particles} particles to t = {END_TIME} s, {total} runs{}",
-        if args.quick { "" } else { " (about 10 minutes on 2 cores)" }
+        if args.quick {
+            ""
+        } else {
+            " (about 10 minutes on 2 cores)"
+        }
     );
     let (reference_run, reference_dir) = run("reference", "f64", 1e-12, "cg", "ext-ell");
     let reference_run = reference_run?;
@@ -218,7 +228,13 @@ pub fn study(args: &StudyArgs) -> Result<(), CliError> {
         }
     }
     mark_pareto(&mut points);
-    report(args, particles, reference_run.solve, reference_experiment, &points)
+    report(
+        args,
+        particles,
+        reference_run.solve,
+        reference_experiment,
+        &points,
+    )
 }
 
 /// A completed point is on the Pareto front when no other completed point is at least as
@@ -245,7 +261,11 @@ fn report(
     points: &[Point],
 ) -> Result<(), CliError> {
     let machine = Machine::describe(&mps_kernels::Backend::detect().to_string());
-    let name = if args.quick { "accuracy-quick" } else { "accuracy" };
+    let name = if args.quick {
+        "accuracy-quick"
+    } else {
+        "accuracy"
+    };
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -361,7 +381,9 @@ fn report(
 /// the precision floor each precision reached.
 fn recommendation(points: &[Point]) -> String {
     let done = || points.iter().filter(|p| p.failure.is_none());
-    let best_experiment = done().map(|p| p.experiment_error).fold(f64::INFINITY, f64::min);
+    let best_experiment = done()
+        .map(|p| p.experiment_error)
+        .fold(f64::INFINITY, f64::min);
     let mut text = String::from("## Recommendation and precision floor\n\n");
     match done()
         .filter(|p| p.pressure_error[1] < 1e-3 && p.experiment_error <= best_experiment + 0.005)
@@ -391,7 +413,11 @@ fn recommendation(points: &[Point]) -> String {
         let _ = writeln!(
             text,
             "- {precision}: smallest tolerance reached {}{}.",
-            if reached.is_finite() { format!("{reached:.0e}") } else { "none".into() },
+            if reached.is_finite() {
+                format!("{reached:.0e}")
+            } else {
+                "none".into()
+            },
             if failed.is_finite() {
                 format!(", smallest failing {failed:.0e} (the solver stops and reports it)")
             } else {

@@ -64,18 +64,28 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
     eprintln!(
         "mps validate: dam break at l0 = {dam_l0s:?}, square column at {square_l0s:?}, \
          hydrostatic tank at {hydro_l0}{}",
-        if args.quick { "" } else { " (several minutes on 2 cores)" }
+        if args.quick {
+            ""
+        } else {
+            " (several minutes on 2 cores)"
+        }
     );
     let mut dam = Vec::new();
     for &l0 in &dam_l0s {
         let run = run_column(&textbook, l0, dam_end, FRONT_UNTIL, &scratch)?;
-        eprintln!("  dam break l0 = {l0}: front RMS {:.3}", run.front_error.rms_relative);
+        eprintln!(
+            "  dam break l0 = {l0}: front RMS {:.3}",
+            run.front_error.rms_relative
+        );
         dam.push(run);
     }
     let mut squares = Vec::new();
     for &l0 in &square_l0s {
         let run = run_column(&square, l0, 0.5, FRONT_UNTIL, &scratch)?;
-        eprintln!("  square column l0 = {l0}: front RMS {:.3}", run.front_error.rms_relative);
+        eprintln!(
+            "  square column l0 = {l0}: front RMS {:.3}",
+            run.front_error.rms_relative
+        );
         squares.push(run);
     }
     let hydro = run_hydrostatic(hydro_l0, hydro_end, &scratch)?;
@@ -112,7 +122,11 @@ fn report(
     hydro: &HydrostaticRun,
 ) -> Result<(), CliError> {
     let machine = Machine::describe(&mps_kernels::Backend::detect().to_string());
-    let name = if args.quick { "validation-quick" } else { "validation" };
+    let name = if args.quick {
+        "validation-quick"
+    } else {
+        "validation"
+    };
     let mut md = String::new();
     let _ = writeln!(
         md,

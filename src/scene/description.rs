@@ -1,0 +1,169 @@
+//! A scene as users write it in TOML: spacing, time stepping, outputs, solver, fluid and MPS
+//! parameters, and the geometry as boxes. Unknown keys are errors, so a typo never goes
+//! unnoticed; optional sections switch their stage off when left out.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SceneError;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDescription {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    pub particles: Spacing,
+    pub time: Time,
+    #[serde(default)]
+    pub output: Output,
+    #[serde(default)]
+    pub solver: Solver,
+    pub fluid: Fluid,
+    pub mps: Mps,
+    pub tank: Tank,
+    /// Solid boxes inside the tank: two wall layers at their faces, two dummy layers inside.
+    #[serde(default, rename = "obstacle", skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<Block>,
+    /// Boxes filled with fluid at rest.
+    #[serde(default, rename = "fluid_box", skip_serializing_if = "Vec::is_empty")]
+    pub fluid_boxes: Vec<Block>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spacing {
+    /// Initial particle spacing l0 (m).
+    pub spacing: f64,
+    /// `--particles N` picks the spacing that gives exactly N particles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub presets: Vec<Preset>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preset {
+    pub count: usize,
+    pub spacing: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// Time step (s); with `adaptive`, the largest step allowed.
+    pub dt: Option<f64>,
+    /// Simulated end time (s).
+    pub end: f64,
+    /// Courant number `max|u| dt / l0`: the limit reported when a fixed step breaks it, or the
+    /// one an adaptive step keeps.
+    pub courant: Option<f64>,
+    #[serde(default)]
+    pub adaptive: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// A frame every this many steps (and at the first and last).
+    pub every: u64,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output { every: 20 }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// "cg" or "pcg".
+    pub kind: String,
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver {
+            kind: "cg".to_string(),
+            tolerance: 1e-8,
+            max_iterations: 10_000,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// rho (kg/m3).
+    pub density: f64,
+    /// Kinematic viscosity nu (m2/s); left out, the viscosity stage is skipped.
+    pub viscosity: Option<f64>,
+    /// m/s2.
+    pub gravity: [f64; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mps {
+    /// Number-density and gradient radius, in l0.
+    pub density_radius: f64,
+    /// Laplacian radius, in l0.
+    pub laplacian_radius: f64,
+    /// beta: `n < beta n0` is free surface.
+    pub surface_threshold: f64,
+    /// gamma of the source term.
+    pub relaxation: f64,
+    /// kappa (1/Pa); left out, 0 (the pure Laplacian).
+    pub compressibility: Option<f64>,
+    /// Left out, the collision stage is skipped.
+    pub collision: Option<Collision>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Collision {
+    /// In l0.
+    pub distance: f64,
+    pub restitution: f64,
+}
+
+/// The open-top tank: `min..max` is its interior; the walls are generated around it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    /// Room above the rim (m) before a splash counts as having left the domain.
+    pub headroom: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl SceneDescription {
+    /// Parses TOML; syntax and schema errors carry the line and column.
+    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            line: e.span().map(|span| line_column(text, span.start)),
+            message: e.message().trim_end().to_string(),
+        })
+    }
+
+    /// TOML that parses back to exactly this description (floats round-trip).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scene description always serialises")
+    }
+}
+
+/// 1-based line and column of byte `offset`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text.as_bytes()[..offset.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let column = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+    (line, column)
+}

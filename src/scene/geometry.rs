@@ -1,0 +1,124 @@
+//! The particles of a scene: a cubic lattice anchored at the tank's inner corner, classified
+//! box by box with the textbook's rules and EPS margins (later rules override earlier ones).
+
+use super::description::{Block, SceneDescription};
+use super::{Aabb, InitialParticle};
+use crate::particles::ParticleType;
+
+/// Wall layers, and wall + dummy layers, around the tank and at the faces of obstacles.
+const WALL_LAYERS: f64 = 2.0;
+const SOLID_LAYERS: f64 = 4.0;
+/// Free lattice cells around the outer walls before the domain (ghost box) ends.
+const DOMAIN_MARGIN_LAYERS: f64 = 4.0;
+
+/// Lattice points of the tank's bounding box (walls included), classified.
+pub fn particles(scene: &SceneDescription, l0: f64) -> Vec<InitialParticle> {
+    let eps = 0.01 * l0;
+    // Half-open interval (lo, hi] with the textbook's margins.
+    let within = |v: f64, lo: f64, hi: f64| v > lo + eps && v <= hi + eps;
+    let (lo, hi) = (scene.tank.min, scene.tank.max);
+    let layers = SOLID_LAYERS as i64;
+    let counts: [i64; 3] = std::array::from_fn(|k| ((hi[k] - lo[k]) / l0) as i64 + layers);
+    let inside_block = |p: &[f64; 3], b: &Block, shrink: f64| {
+        (0..3).all(|k| within(p[k], b.min[k] + shrink, b.max[k] - shrink))
+    };
+    let mut out = Vec::new();
+    for ix in -layers..=counts[0] {
+        for iy in -layers..=counts[1] {
+            for iz in -layers..=counts[2] {
+                let p = [
+                    lo[0] + ix as f64 * l0,
+                    lo[1] + iy as f64 * l0,
+                    lo[2] + iz as f64 * l0,
+                ];
+                // The walls of an open-top tank: around the sides and below, none above.
+                let box_of = |layers: f64| {
+                    within(p[0], lo[0] - layers * l0, hi[0] + layers * l0)
+                        && within(p[1], lo[1] - layers * l0, hi[1])
+                        && within(p[2], lo[2] - layers * l0, hi[2] + layers * l0)
+                };
+                let mut kind = None;
+                if box_of(SOLID_LAYERS) {
+                    kind = Some(ParticleType::Dummy);
+                }
+                if box_of(WALL_LAYERS) {
+                    kind = Some(ParticleType::Wall);
+                }
+                // The top rim of the whole footprint is wall: it faces the air.
+                if within(p[0], lo[0] - SOLID_LAYERS * l0, hi[0] + SOLID_LAYERS * l0)
+                    && within(p[1], hi[1] - WALL_LAYERS * l0, hi[1])
+                    && within(p[2], lo[2] - SOLID_LAYERS * l0, hi[2] + SOLID_LAYERS * l0)
+                {
+                    kind = Some(ParticleType::Wall);
+                }
+                // The tank interior is empty.
+                if within(p[0], lo[0], hi[0]) && p[1] > lo[1] + eps && within(p[2], lo[2], hi[2]) {
+                    kind = None;
+                }
+                for b in &scene.obstacles {
+                    if inside_block(&p, b, 0.0) {
+                        kind = if !inside_block(&p, b, WALL_LAYERS * l0) {
+                            Some(ParticleType::Wall)
+                        } else if !inside_block(&p, b, SOLID_LAYERS * l0) {
+                            Some(ParticleType::Dummy)
+                        } else {
+                            None
+                        };
+                    }
+                }
+                // The textbook's water test is strict at the top.
+                for b in &scene.fluid_boxes {
+                    if within(p[0], b.min[0], b.max[0])
+                        && p[1] > b.min[1] + eps
+                        && p[1] < b.max[1] + eps
+                        && within(p[2], b.min[2], b.max[2])
+                    {
+                        kind = Some(ParticleType::Fluid);
+                    }
+                }
+                if let Some(kind) = kind {
+                    out.push(InitialParticle { position: p, kind });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The ghost box: the walls plus a margin, and the headroom above the rim.
+pub fn domain(scene: &SceneDescription, l0: f64) -> Aabb {
+    let (lo, hi) = (scene.tank.min, scene.tank.max);
+    let margin = DOMAIN_MARGIN_LAYERS * l0;
+    let solid = SOLID_LAYERS * l0;
+    Aabb {
+        min: [
+            lo[0] - solid - margin,
+            lo[1] - solid - margin,
+            lo[2] - solid - margin,
+        ],
+        max: [
+            hi[0] + solid + margin,
+            hi[1] + scene.tank.headroom,
+            hi[2] + solid + margin,
+        ],
+    }
+}
+
+/// Particles the geometry will produce, from volumes (no allocation): for the memory check.
+pub fn estimated_particles(scene: &SceneDescription, l0: f64) -> f64 {
+    let (lo, hi) = (scene.tank.min, scene.tank.max);
+    let cell = l0 * l0 * l0;
+    let volume = |min: [f64; 3], max: [f64; 3]| (0..3).map(|k| max[k] - min[k]).product::<f64>();
+    let solid = SOLID_LAYERS * l0;
+    let outer = volume(
+        [lo[0] - solid, lo[1] - solid, lo[2] - solid],
+        [hi[0] + solid, hi[1], hi[2] + solid],
+    );
+    let blocks: f64 = scene
+        .obstacles
+        .iter()
+        .chain(&scene.fluid_boxes)
+        .map(|b| volume(b.min, b.max))
+        .sum();
+    (outer - volume(lo, hi) + blocks) / cell
+}

@@ -1,0 +1,202 @@
+//! Every check a scene passes before a particle is allocated. Comparisons are written so that
+//! NaN fails them (TOML allows `nan` and `inf`).
+
+use mps_kernels::SolverKind;
+
+use super::description::{Block, SceneDescription};
+use super::geometry::estimated_particles;
+use crate::error::SceneError;
+
+/// Bytes per particle of a run, measured at 357,120 particles (0.90 GB peak), rounded up.
+pub const BYTES_PER_PARTICLE: f64 = 3_000.0;
+/// Radii are measured on a lattice reaching 4 l0 (`LatticeConstants`).
+const MAX_RADIUS: f64 = 4.0;
+
+fn invalid(message: String) -> Result<(), SceneError> {
+    Err(SceneError::Invalid(message))
+}
+
+fn positive(key: &str, v: f64) -> Result<(), SceneError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        invalid(format!("{key} = {v} must be a positive number"))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), SceneError> {
+    if v >= 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        invalid(format!("{key} = {v} must be zero or positive"))
+    }
+}
+
+fn in_range(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), SceneError> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        invalid(format!("{key} = {v} must lie in [{lo}, {hi}]"))
+    }
+}
+
+fn finite_box(key: &str, b: &Block) -> Result<(), SceneError> {
+    for k in 0..3 {
+        if !(b.min[k].is_finite() && b.max[k].is_finite() && b.max[k] > b.min[k]) {
+            return invalid(format!(
+                "{key}: min = {:?}, max = {:?} is not a box (need finite min < max on every axis)",
+                b.min, b.max
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `inner` lies in `outer`, up to `eps`.
+fn contains(outer: &Block, inner: &Block, eps: f64) -> bool {
+    (0..3).all(|k| inner.min[k] >= outer.min[k] - eps && inner.max[k] <= outer.max[k] + eps)
+}
+
+/// Whether two boxes share a volume thicker than `eps`.
+fn overlap(a: &Block, b: &Block, eps: f64) -> bool {
+    (0..3).all(|k| a.min[k].max(b.min[k]) < a.max[k].min(b.max[k]) - eps)
+}
+
+/// The values, then the geometry, then the size against `available` bytes of memory.
+pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), SceneError> {
+    let l0 = scene.particles.spacing;
+    positive("particles.spacing", l0)?;
+    for (i, preset) in scene.particles.presets.iter().enumerate() {
+        positive(&format!("particles.presets[{i}].spacing"), preset.spacing)?;
+    }
+
+    let t = &scene.time;
+    if let Some(dt) = t.dt {
+        positive("time.dt", dt)?;
+    }
+    non_negative("time.end", t.end)?;
+    if let Some(c) = t.courant {
+        positive("time.courant", c)?;
+    }
+    match (t.dt, t.courant, t.adaptive) {
+        (_, None, true) => return invalid("time.adaptive needs time.courant".into()),
+        (None, _, false) => {
+            return invalid(
+                "time.dt is missing (or set time.adaptive = true with time.courant)".into(),
+            )
+        }
+        _ => {}
+    }
+    if scene.output.every == 0 {
+        return invalid("output.every = 0 must be at least 1".into());
+    }
+
+    let s = &scene.solver;
+    s.kind
+        .parse::<SolverKind>()
+        .map_err(|e| SceneError::Invalid(format!("solver.kind: {e}")))?;
+    if !(s.tolerance > 0.0 && s.tolerance < 1.0) {
+        return invalid(format!(
+            "solver.tolerance = {} must lie in (0, 1)",
+            s.tolerance
+        ));
+    }
+    if s.max_iterations == 0 {
+        return invalid("solver.max_iterations = 0 must be at least 1".into());
+    }
+
+    let f = &scene.fluid;
+    positive("fluid.density", f.density)?;
+    if let Some(nu) = f.viscosity {
+        non_negative("fluid.viscosity", nu)?;
+    }
+    if !f.gravity.iter().all(|g| g.is_finite()) {
+        return invalid(format!("fluid.gravity = {:?} must be finite", f.gravity));
+    }
+
+    let m = &scene.mps;
+    positive("mps.laplacian_radius", m.laplacian_radius)?;
+    in_range("mps.laplacian_radius", m.laplacian_radius, 1.0, MAX_RADIUS)?;
+    // The neighbour list is built at the Laplacian radius, so no stage may reach further.
+    in_range(
+        "mps.density_radius",
+        m.density_radius,
+        1.0,
+        m.laplacian_radius,
+    )?;
+    if !(m.surface_threshold > 0.0 && m.surface_threshold <= 1.0) {
+        return invalid(format!(
+            "mps.surface_threshold = {} must lie in (0, 1]",
+            m.surface_threshold
+        ));
+    }
+    non_negative("mps.relaxation", m.relaxation)?;
+    if let Some(kappa) = m.compressibility {
+        non_negative("mps.compressibility", kappa)?;
+    }
+    if let Some(c) = &m.collision {
+        positive("mps.collision.distance", c.distance)?;
+        in_range("mps.collision.distance", c.distance, 0.0, m.density_radius)?;
+        in_range("mps.collision.restitution", c.restitution, 0.0, 1.0)?;
+    }
+
+    let tank = Block {
+        min: scene.tank.min,
+        max: scene.tank.max,
+    };
+    finite_box("tank", &tank)?;
+    non_negative("tank.headroom", scene.tank.headroom)?;
+    let radius = m.laplacian_radius * l0;
+    for k in 0..3 {
+        let extent = tank.max[k] - tank.min[k];
+        if extent < radius {
+            return invalid(format!(
+                "the tank is {extent} m wide along axis {k}, less than the interaction radius \
+                 {radius} m ({} l0): make it larger or the spacing smaller",
+                m.laplacian_radius
+            ));
+        }
+    }
+    let eps = 0.01 * l0;
+    for (i, b) in scene.obstacles.iter().enumerate() {
+        let key = format!("obstacle[{i}]");
+        finite_box(&key, b)?;
+        if !contains(&tank, b, eps) {
+            return invalid(format!("{key} reaches outside the tank interior"));
+        }
+    }
+    for (i, b) in scene.fluid_boxes.iter().enumerate() {
+        let key = format!("fluid_box[{i}]");
+        finite_box(&key, b)?;
+        if !contains(&tank, b, eps) {
+            return invalid(format!(
+                "{key} (min = {:?}, max = {:?}) overlaps the tank walls: it must lie in the \
+                 interior min = {:?}, max = {:?}",
+                b.min, b.max, tank.min, tank.max
+            ));
+        }
+        if let Some(j) = scene.obstacles.iter().position(|o| overlap(b, o, eps)) {
+            return invalid(format!("{key} overlaps the wall of obstacle[{j}]"));
+        }
+    }
+
+    let particles = estimated_particles(scene, l0);
+    let bytes = particles * BYTES_PER_PARTICLE;
+    let available = available.unwrap_or(f64::INFINITY);
+    if !(particles < f64::from(u32::MAX) && bytes <= available) {
+        return Err(SceneError::TooLarge {
+            particles,
+            bytes,
+            available: available.min(f64::from(u32::MAX) * BYTES_PER_PARTICLE),
+        });
+    }
+    Ok(())
+}
+
+/// `MemAvailable` from `/proc/meminfo`, when the system tells.
+pub fn available_memory() -> Option<f64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0)
+}

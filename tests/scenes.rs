@@ -1,0 +1,216 @@
+//! Scene files: the built-ins round-trip through TOML and reproduce the built-in run bit for
+//! bit; bad input gets a clear error; no input makes the reader panic.
+
+use mps::error::SceneError;
+use mps::scene::{builtin, dam_break_3d, Scene, SceneDescription, SCENE_NAMES};
+use mps::simulation::{Simulation, SolverSettings};
+use mps_kernels::formats::ExtEll;
+use mps_kernels::{Backend, SolveOptions, SolverKind};
+
+fn textbook_toml() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/dam-break-3d.toml"
+    ))
+    .unwrap()
+}
+
+fn error_of(text: &str) -> SceneError {
+    Scene::from_toml(text).expect_err("rejected")
+}
+
+/// The textbook file with `old` replaced by `new` (which must occur once).
+fn edited(old: &str, new: &str) -> String {
+    let text = textbook_toml();
+    assert_eq!(text.matches(old).count(), 1, "{old}");
+    text.replacen(old, new, 1)
+}
+
+#[test]
+fn every_builtin_parses_builds_and_round_trips() {
+    for name in SCENE_NAMES {
+        let d = SceneDescription::from_toml(builtin(name).unwrap()).unwrap();
+        assert_eq!(d.name, name);
+        assert_eq!(
+            SceneDescription::from_toml(&d.to_toml()).unwrap(),
+            d,
+            "{name}"
+        );
+        let mut coarse = d.clone();
+        coarse.particles.spacing = 0.05;
+        let scene = Scene::new(coarse).unwrap();
+        assert!(scene.particles.len() > 1000, "{name}");
+    }
+}
+
+#[test]
+fn the_file_reproduces_the_builtin_run_bit_for_bit() {
+    let from_file = {
+        let mut d = SceneDescription::from_toml(&textbook_toml()).unwrap();
+        d.particles.spacing = dam_break_3d::L0;
+        Scene::new(d).unwrap()
+    };
+    let builtin = dam_break_3d::scene(dam_break_3d::L0);
+    assert_eq!(from_file.particles, builtin.particles);
+    assert_eq!(from_file.parameters, builtin.parameters);
+    let solver = SolverSettings {
+        kind: SolverKind::Cg,
+        options: SolveOptions::default(),
+    };
+    let mut a = Simulation::<f64, f64, ExtEll>::new(&from_file, Backend::Scalar, solver.clone());
+    let mut b = Simulation::<f64, f64, ExtEll>::new(&builtin, Backend::Scalar, solver);
+    for _ in 0..5 {
+        let (ra, rb) = (a.step().unwrap(), b.step().unwrap());
+        assert_eq!(ra.diagnostics, rb.diagnostics);
+        assert_eq!(ra.cg_iterations, rb.cg_iterations);
+    }
+    assert_eq!(a.particles(), b.particles());
+}
+
+#[test]
+fn syntax_errors_name_the_line() {
+    let text = edited("end = 2.0", "end = = 2.0");
+    let line = text.lines().position(|l| l.contains("= =")).unwrap() + 1;
+    match error_of(&text) {
+        SceneError::Parse {
+            line: Some((l, _)), ..
+        } => assert_eq!(l, line),
+        e => panic!("{e:?}"),
+    }
+}
+
+#[test]
+fn unknown_missing_and_negative_values_are_named() {
+    let message = |text: &str| error_of(text).to_string();
+    let m = message(&edited("end = 2.0", "end = 2.0\nendd = 3.0"));
+    assert!(m.contains("unknown field") && m.contains("endd"), "{m}");
+    let m = message(&edited("density = 1000.0\n", ""));
+    assert!(m.contains("missing field") && m.contains("density"), "{m}");
+    let m = message(&edited("dt = 0.003", "dt = -0.003"));
+    assert!(m.contains("time.dt = -0.003"), "{m}");
+    let m = message(&edited("\nspacing = 0.01875\n", "\nspacing = nan\n"));
+    assert!(m.contains("particles.spacing"), "{m}");
+    let m = message(&edited("tolerance = 1e-8", "tolerance = 2.0"));
+    assert!(m.contains("solver.tolerance"), "{m}");
+}
+
+#[test]
+fn geometry_errors_are_explained() {
+    let message = |text: &str| error_of(text).to_string();
+    let m = message(&edited("max = [0.25, 0.5, 0.3]", "max = [1.25, 0.5, 0.3]"));
+    assert!(
+        m.contains("fluid_box[0]") && m.contains("tank walls"),
+        "{m}"
+    );
+    let m = message(&edited("max = [1.0, 0.6, 0.3]", "max = [1.0, 0.6, 0.05]"));
+    assert!(m.contains("interaction radius"), "{m}");
+    let with_obstacle = edited(
+        "[[fluid_box]]",
+        "[[obstacle]]\nmin = [0.1, 0.0, 0.0]\nmax = [0.2, 0.1, 0.1]\n\n[[fluid_box]]",
+    );
+    let m = message(&with_obstacle);
+    assert!(m.contains("obstacle[0]"), "{m}");
+    match error_of(&edited("\nspacing = 0.01875\n", "\nspacing = 1e-5\n")) {
+        SceneError::TooLarge { particles, .. } => assert!(particles > 1e10),
+        e => panic!("{e:?}"),
+    }
+}
+
+#[test]
+fn optional_sections_may_be_left_out() {
+    let text = edited("collision = { distance = 0.5, restitution = 0.2 }\n", "")
+        .replace("viscosity = 1.0e-6\n", "")
+        .replace("[output]\nevery = 20\n", "")
+        .replace("compressibility = 0.45e-9\n", "");
+    let mut d = SceneDescription::from_toml(&text).unwrap();
+    d.particles.spacing = 0.075;
+    let scene = Scene::new(d).unwrap();
+    assert_eq!(scene.parameters.collision_ratio, 0.0);
+    assert_eq!(scene.parameters.kinematic_viscosity, 0.0);
+    let solver = SolverSettings {
+        kind: SolverKind::Cg,
+        options: SolveOptions::default(),
+    };
+    let mut sim = Simulation::<f64, f64, ExtEll>::new(&scene, Backend::Scalar, solver);
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+}
+
+/// A small deterministic generator (xorshift), so the fuzz loop needs no crate.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+#[test]
+fn no_input_makes_the_reader_panic() {
+    let base = textbook_toml();
+    let pieces = [
+        "",
+        "=",
+        "[",
+        "]",
+        "\"",
+        "-",
+        "0",
+        "1e308",
+        "-1e308",
+        "nan",
+        "inf",
+        "-0.0",
+        "1e-300",
+        "[[fluid_box]]",
+        "[tank]",
+        "{",
+        "}",
+        ",",
+        "\n",
+        "min = [0.0, 0.0]",
+        "true",
+        "'x'",
+        "99999999999999999999",
+        "[0.0, 0.0, 0.0]",
+        "[1e9, 1e9, 1e9]",
+    ];
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    for _ in 0..3000 {
+        let mut text = base.clone().into_bytes();
+        for _ in 0..1 + rng.below(4) {
+            let at = rng.below(text.len() + 1);
+            match rng.below(3) {
+                0 => {
+                    let end = (at + rng.below(12)).min(text.len());
+                    text.drain(at..end);
+                }
+                1 => {
+                    let piece = pieces[rng.below(pieces.len())];
+                    text.splice(at..at, piece.bytes());
+                }
+                _ => {
+                    if at < text.len() {
+                        text[at] = (rng.next() % 128) as u8;
+                    }
+                }
+            }
+        }
+        let text = String::from_utf8_lossy(&text);
+        // Only check: never a panic. A scene that builds must have a sane size.
+        if let Ok(mut d) = SceneDescription::from_toml(&text) {
+            // Keep the fuzz loop fast: a coarse spacing when the mutation left it fine.
+            if d.particles.spacing < 0.03 {
+                d.particles.spacing = 0.075;
+            }
+            let _ = Scene::new(d);
+        }
+    }
+}
