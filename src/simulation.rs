@@ -188,7 +188,9 @@ impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
         ghosts += times.measure(Phase::Neighbours, || self.set.refresh(p.laplacian_radius()));
         let set = &mut self.set;
         times.measure(Phase::Other, || {
-            let list = set.neighbourhood.list_for(&set.particles, p.density_radius());
+            let list = set
+                .neighbourhood
+                .list_for(&set.particles, p.density_radius());
             number_density::number_density(&mut set.particles, list, &c)
         });
         let list = set.neighbourhood.list();
@@ -224,7 +226,8 @@ impl<R: Real, T: Stored<R>, F: Format> Simulation<R, T, F> {
         times.measure(Phase::Other, || {
             pressure_gradient::pressure_gradient(
                 &set.particles,
-                set.neighbourhood.list_for(&set.particles, p.density_radius()),
+                set.neighbourhood
+                    .list_for(&set.particles, p.density_radius()),
                 &c,
                 &mut self.acceleration,
             );

@@ -118,6 +118,7 @@ impl CellGrid {
             }
             let pi = &positions[i];
             let c = self.coords(pi);
+            let row_start = out.len();
             // Distance from the particle to the slab of cells `cell` along axis `k`.
             let gap = |k: usize, cell: isize| {
                 let lo = self.origin[k] + cell as f64 * self.cell_size;
@@ -146,22 +147,25 @@ impl CellGrid {
                     // About a quarter of the candidates are kept, a pattern no branch
                     // predictor learns.
                     let start = out.len();
-                    let inner_start = inner_out.len();
                     out.resize(start + (last - first), 0);
-                    inner_out.resize(inner_start + (last - first), 0);
-                    let (mut kept, mut inner_kept) = (start, inner_start);
+                    let mut kept = start;
                     for (j, pj) in (first..last).zip(&positions[first..last]) {
-                        let r2 = distance2(pi, pj);
-                        let other = j != i;
                         out[kept] = j as u32;
-                        inner_out[inner_kept] = j as u32;
-                        kept += usize::from(other && r2 < radius2);
-                        inner_kept += usize::from(other && r2 < inner2);
+                        kept += usize::from(j != i && distance2(pi, pj) < radius2);
                     }
                     out.truncate(kept);
-                    inner_out.truncate(inner_kept);
                 }
             }
+            // The inner pairs, from the row just found (its positions are still in cache),
+            // compacted the same way.
+            let start = inner_out.len();
+            inner_out.resize(start + (out.len() - row_start), 0);
+            let mut kept = start;
+            for &j in &out[row_start..] {
+                inner_out[kept] = j;
+                kept += usize::from(distance2(pi, &positions[j as usize]) < inner2);
+            }
+            inner_out.truncate(kept);
         });
     }
 

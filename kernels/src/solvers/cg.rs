@@ -160,7 +160,7 @@ where
             }
             // The recursive residual drifted below what this precision can represent.
             if true_rel >= 0.5 * best_true {
-                return Err(stagnated::<V>(iteration, true_rel, options));
+                return Err(stagnated::<V>(iteration, true_rel, None, options));
             }
             best_true = true_rel;
             best = true_rel;
@@ -175,7 +175,8 @@ where
             best = rel;
             best_iteration = iteration;
         } else if iteration - best_iteration >= options.stagnation_window {
-            return Err(stagnated::<V>(iteration, rel, options));
+            let window = Some(options.stagnation_window);
+            return Err(stagnated::<V>(iteration, rel, window, options));
         }
 
         let rz_new = if identity {
@@ -212,13 +213,14 @@ fn restart<V: Real, P: Preconditioner<V>>(
 fn stagnated<V: Real>(
     iteration: usize,
     relative_residual: f64,
+    window: Option<usize>,
     options: &SolveOptions,
 ) -> SolveError {
     SolveError::Stagnated {
         iteration,
         relative_residual,
         tolerance: options.tolerance,
-        window: options.stagnation_window,
+        window,
         precision: V::NAME,
     }
 }

@@ -17,13 +17,15 @@ pub enum SolveError {
         iteration: usize,
         quantity: &'static str,
     },
-    /// No new smallest residual for `window` iterations: the precision floor of the working
-    /// type was reached above the requested tolerance.
+    /// The precision floor of the working type was reached above the requested tolerance:
+    /// no new smallest residual for `window` iterations (`Some`), or the true residual stayed
+    /// above the tolerance after the recursive one met it, and restarting from the true
+    /// residual no longer helped (`None`).
     Stagnated {
         iteration: usize,
         relative_residual: f64,
         tolerance: f64,
-        window: usize,
+        window: Option<usize>,
         precision: &'static str,
     },
     /// Vector lengths disagree with the matrix.
@@ -63,13 +65,22 @@ impl fmt::Display for SolveError {
                 tolerance,
                 window,
                 precision,
-            } => write!(
-                f,
-                "CG stagnated at iteration {iteration}: relative residual \
-                 {relative_residual:.3e} has not improved for {window} iterations, above the \
-                 tolerance {tolerance:.1e}; this is the floor of {precision} arithmetic, use \
-                 a larger tolerance or f64"
-            ),
+            } => {
+                write!(
+                    f,
+                    "CG stagnated at iteration {iteration}: relative residual \
+                     {relative_residual:.3e} "
+                )?;
+                match window {
+                    Some(w) => write!(f, "has not improved for {w} iterations")?,
+                    None => write!(f, "(true residual) no longer improves on restarts")?,
+                }
+                write!(
+                    f,
+                    ", above the tolerance {tolerance:.1e}; this is the floor of {precision} \
+                     arithmetic, use a larger tolerance or f64"
+                )
+            }
             SolveError::DimensionMismatch { rows, b, x } => write!(
                 f,
                 "solve: matrix has {rows} rows but b has {b} and x has {x} entries"
