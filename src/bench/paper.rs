@@ -199,10 +199,15 @@ pub fn paper(settings: &BenchSettings, best: Backend) -> std::result::Result<(),
     for (i, config) in configs.into_iter().enumerate() {
         bar.set_message(config.label.clone());
         let measured = run_child(&config.args, &scratch, &format!("paper-{i}"))?;
-        bar.println(format!(
+        let done = format!(
             "{}: {:.2} s for {} steps",
             config.label, measured.wall_seconds, config.steps
-        ));
+        );
+        if bar.is_hidden() {
+            eprintln!("{done}");
+        } else {
+            bar.println(done);
+        }
         bar.inc(1);
         results.push(Result { config, measured });
     }

@@ -148,11 +148,12 @@ impl FitPair {
     }
 }
 
-/// Where the reference data live: `../shared/validation` next to the checkout.
+/// Where the reference data live: `MPS_VALIDATION_DATA`, else `../shared/validation` next to
+/// the checkout this binary was built from.
 pub fn data_dir() -> PathBuf {
     std::env::var_os("MPS_VALIDATION_DATA")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("../shared/validation"))
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/validation"))
 }
 
 pub fn reference(file: &str, series: Option<&str>) -> Result<Curve, CliError> {

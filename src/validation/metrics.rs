@@ -16,7 +16,8 @@ pub fn interpolate(series: &[(f64, f64)], x: f64) -> Option<f64> {
 }
 
 /// RMS relative error of `simulated` against `reference` at the reference abscissae shifted by
-/// `shift` (the simulation read at `x - shift`), over the points the simulation covers.
+/// `shift` (the simulation read at `x - shift`), over the points the simulation covers. Before
+/// its first sample the simulation is taken as at rest (the column before the gate opens).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fit {
     pub rms_relative: f64,
@@ -28,7 +29,8 @@ pub fn rms_relative_error(simulated: &[(f64, f64)], reference: &[(f64, f64)], sh
     let (sum, n) = reference
         .iter()
         .filter_map(|&(x, y)| {
-            let s = interpolate(simulated, x - shift)?;
+            let start = simulated.first()?.0;
+            let s = interpolate(simulated, (x - shift).max(start))?;
             (y != 0.0).then(|| ((s - y) / y).powi(2))
         })
         .fold((0.0, 0usize), |(s, n), e| (s + e, n + 1));
