@@ -4,6 +4,7 @@
 use mps_kernels::Real;
 use rayon::prelude::*;
 
+use super::movement::for_each_fluid;
 use super::{norm2, sub, Coefficients, MIN_PARTICLES_PER_TASK};
 use crate::neighbours::NeighbourList;
 use crate::particles::{ParticleType, Particles};
@@ -46,24 +47,10 @@ pub fn collision<R: Real>(particles: &mut Particles<R>, list: &NeighbourList, c:
         })
         .collect();
     let dt = c.dt;
-    let Particles {
-        kind,
-        position,
-        velocity,
-        ..
-    } = particles;
-    position
-        .par_iter_mut()
-        .zip(velocity.par_iter_mut())
-        .zip(after.par_iter())
-        .zip(kind.par_iter())
-        .with_min_len(MIN_PARTICLES_PER_TASK)
-        .for_each(|(((x, u), new), kind)| {
-            if *kind == ParticleType::Fluid {
-                for k in 0..3 {
-                    x[k] += (new[k] - u[k]) * dt;
-                }
-                *u = *new;
-            }
-        });
+    for_each_fluid(particles, &after, |x, u, new| {
+        for k in 0..3 {
+            x[k] += (new[k] - u[k]) * dt;
+        }
+        *u = *new;
+    });
 }

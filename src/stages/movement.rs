@@ -26,8 +26,8 @@ pub fn move_pressure<R: Real>(particles: &mut Particles<R>, acceleration: &[[R; 
     });
 }
 
-/// Applies `update(x, u, a)` to every fluid particle, in parallel.
-fn for_each_fluid<R, F>(particles: &mut Particles<R>, acceleration: &[[R; 3]], update: F)
+/// Applies `update(x, u, a)` to every fluid particle with its per-particle `a`, in parallel.
+pub(crate) fn for_each_fluid<R, F>(particles: &mut Particles<R>, acceleration: &[[R; 3]], update: F)
 where
     R: Real,
     F: Fn(&mut [R; 3], &mut [R; 3], &[R; 3]) + Sync,
