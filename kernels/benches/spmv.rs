@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
 use criterion::{black_box, Criterion};
+use mps_kernels::backend::cpu_model;
 use mps_kernels::formats::{visit_all, Format, FormatVisitor};
 use mps_kernels::synthetic::SyntheticMatrix;
 use mps_kernels::{Backend, BuildOptions, Real, SparseMatrix, Stored};
@@ -162,18 +163,6 @@ fn median_seconds(dir: &Path, group: &str, id: &str, since: SystemTime) -> Optio
     let text = std::fs::read_to_string(path).ok()?;
     let value: serde_json::Value = serde_json::from_str(&text).ok()?;
     Some(value["median"]["point_estimate"].as_f64()? * 1e-9)
-}
-
-fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|s| s.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into())
 }
 
 fn main() {

@@ -208,6 +208,19 @@ impl fmt::Display for Backend {
     }
 }
 
+/// The CPU model name (`/proc/cpuinfo`), for result files; "unknown" elsewhere.
+pub fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
 /// CPU features relevant to the backends, as found at run time (for `mps info`).
 pub fn cpu_features() -> Vec<(&'static str, bool)> {
     #[cfg(target_arch = "x86_64")]

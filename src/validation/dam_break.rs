@@ -169,18 +169,11 @@ pub fn reference(file: &str, series: Option<&str>) -> Result<Curve, CliError> {
         .ok_or_else(|| CliError::Usage(format!("{}: no series {series:?}", path.display())))
 }
 
-/// Runs `case` at spacing `l0` until `end_time` and measures it against its references,
-/// comparing fronts only up to the dimensionless time `front_until`.
-pub fn run_column(
-    case: &ColumnCase,
-    l0: f64,
-    end_time: f64,
-    front_until: f64,
-    scratch: &Path,
-) -> Result<ColumnRun, CliError> {
-    let dir = scratch.join(format!("{}-l0-{l0}", case.name));
+/// `mps run` arguments for a validation run: the scene, spacing and end time, the log, and
+/// particle CSVs of the first and last frames only, into `dir`.
+pub fn frames_run_args(scene_args: &[String], l0: f64, end_time: f64, dir: &Path) -> Vec<String> {
     let mut args: Vec<String> = vec!["run".into()];
-    args.extend(case.scene_args.iter().cloned());
+    args.extend(scene_args.iter().cloned());
     args.extend(
         [
             "--l0",
@@ -191,10 +184,24 @@ pub fn run_column(
             "1000000",
             "--particles-csv",
             "--output",
+            &dir.display().to_string(),
         ]
         .map(String::from),
     );
-    args.push(dir.display().to_string());
+    args
+}
+
+/// Runs `case` at spacing `l0` until `end_time` and measures it against its references,
+/// comparing fronts only up to the dimensionless time `front_until`.
+pub fn run_column(
+    case: &ColumnCase,
+    l0: f64,
+    end_time: f64,
+    front_until: f64,
+    scratch: &Path,
+) -> Result<ColumnRun, CliError> {
+    let dir = scratch.join(format!("{}-l0-{l0}", case.name));
+    let args = frames_run_args(&case.scene_args, l0, end_time, &dir);
     let measured: Measured = run_child(&args, scratch, &format!("{}-{l0}", case.name))?;
     let errors = measure_column(case, &dir, l0, front_until)?;
     Ok(ColumnRun {

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::dam_break::frames_run_args;
 use super::metrics::relative_norms;
 use super::records::{read_fluid, read_log, FluidParticle};
 use crate::child::run_child;
@@ -43,22 +44,8 @@ fn extent(fluid: &[FluidParticle]) -> (f64, f64) {
 
 pub fn run_hydrostatic(l0: f64, end_time: f64, scratch: &Path) -> Result<HydrostaticRun, CliError> {
     let dir = scratch.join(format!("hydrostatic-l0-{l0}"));
-    let args: Vec<String> = [
-        "run",
-        "--scene",
-        "hydrostatic-tank",
-        "--l0",
-        &l0.to_string(),
-        "--end-time",
-        &end_time.to_string(),
-        "--output-every",
-        "1000000",
-        "--particles-csv",
-        "--output",
-        &dir.display().to_string(),
-    ]
-    .map(String::from)
-    .to_vec();
+    let scene = ["--scene".to_string(), "hydrostatic-tank".to_string()];
+    let args = frames_run_args(&scene, l0, end_time, &dir);
     let measured = run_child(&args, scratch, &format!("hydrostatic-{l0}"))?;
     let read = |name: String| -> Result<Vec<FluidParticle>, CliError> {
         let path = dir.join(&name);
