@@ -12,7 +12,9 @@ pub mod pressure_solve;
 pub mod pressure_system;
 
 use mps_kernels::Real;
+use rayon::prelude::*;
 
+use crate::particles::{ParticleType, Particles};
 use crate::scene::{LatticeConstants, Parameters, DIM};
 
 /// Particles per parallel task in the per-particle loops.
@@ -69,6 +71,30 @@ impl<R: Real> Coefficients<R> {
             source: r(p.relaxation / (p.dt * p.dt) / k.n0_density),
         }
     }
+}
+
+/// Sets `acceleration[i] = fluid(i)` for fluid particles and zero for all others, in parallel
+/// (the acceleration stages differ only in `fluid`).
+pub(crate) fn fluid_acceleration<R, F>(
+    particles: &Particles<R>,
+    acceleration: &mut Vec<[R; 3]>,
+    fluid: F,
+) where
+    R: Real,
+    F: Fn(usize) -> [R; 3] + Sync,
+{
+    acceleration.resize(particles.len(), [R::zero(); 3]);
+    acceleration
+        .par_iter_mut()
+        .with_min_len(MIN_PARTICLES_PER_TASK)
+        .enumerate()
+        .for_each(|(i, a)| {
+            *a = if particles.kind[i] == ParticleType::Fluid {
+                fluid(i)
+            } else {
+                [R::zero(); 3]
+            };
+        });
 }
 
 /// `b - a`.
