@@ -1,7 +1,9 @@
 //! `mps bench paper --quick` end to end, and the all-pairs baseline it measures giving the
 //! same simulation as the cell grid.
 
-use std::process::Command;
+mod common;
+
+use common::mps;
 
 use mps::neighbours::SearchMethod;
 use mps::scene::dam_break_3d;
@@ -43,8 +45,7 @@ fn all_pairs_and_cell_grid_searches_give_the_same_run() {
 #[test]
 fn bench_paper_quick_writes_tables_json_and_charts() {
     let dir = tempfile::tempdir().unwrap();
-    let status = Command::new(env!("CARGO_BIN_EXE_mps"))
-        .env_remove("MPS_SIMD")
+    let status = mps()
         .args(["bench", "paper", "--quick", "--dense-steps", "1"])
         .args(["--baseline-steps", "2", "--solve-steps", "2", "--out-dir"])
         .arg(dir.path())

@@ -1,6 +1,9 @@
 //! Checkpoints: a resumed run is bit-identical to one that was never interrupted, in the
 //! library and through `mps run --checkpoint-every` / `mps resume`, and Ctrl-C checkpoints.
 
+mod common;
+
+use common::mps;
 use std::path::Path;
 use std::process::Command;
 
@@ -9,12 +12,6 @@ use mps::scene::dam_break_3d;
 use mps::simulation::{Simulation, SolverSettings};
 use mps_kernels::formats::ExtEll;
 use mps_kernels::{Backend, SolveOptions, SolverKind};
-
-fn mps() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mps"));
-    cmd.env_remove("MPS_SIMD");
-    cmd
-}
 
 fn sim() -> Simulation<f64, f64, ExtEll> {
     let solver = SolverSettings {

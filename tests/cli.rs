@@ -1,14 +1,10 @@
 //! The `mps` binary end to end: a short run that writes every kind of output, and the
 //! configuration errors that must exit with code 2.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn mps() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mps"));
-    cmd.env_remove("MPS_SIMD");
-    cmd
-}
+use common::mps;
+use std::path::Path;
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))

@@ -1,12 +1,8 @@
 //! `mps scene` and `mps run --scene FILE` end to end, and bad input on the command line.
 
-use std::process::Command;
+mod common;
 
-fn mps() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mps"));
-    cmd.env_remove("MPS_SIMD");
-    cmd
-}
+use common::mps;
 
 fn run_csv(scene: &str, out: &std::path::Path) -> String {
     let status = mps()

@@ -1,12 +1,13 @@
 //! Fast versions of `mps validate` and `mps study`: thresholds a correct code passes and a
 //! broken one (wrong gravity, pressure or time step) fails.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn mps(args: &[&str], out: &Path) -> serde_json::Value {
-    let output = Command::new(env!("CARGO_BIN_EXE_mps"))
-        .env_remove("MPS_SIMD")
+use common::mps;
+use std::path::Path;
+
+fn run_quick(args: &[&str], out: &Path) -> serde_json::Value {
+    let output = mps()
         .env(
             "MPS_VALIDATION_DATA",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/validation"),
@@ -34,7 +35,7 @@ fn mps(args: &[&str], out: &Path) -> serde_json::Value {
 #[test]
 fn dam_break_front_and_height_and_hydrostatic_pressure_match_experiment() {
     let dir = tempfile::tempdir().unwrap();
-    let v = mps(&["validate", "--quick"], dir.path());
+    let v = run_quick(&["validate", "--quick"], dir.path());
     let run = &v["dam_break_n2_2"][0];
     assert_eq!(run["l0"], 0.0375);
     let front = &run["front_error"];
@@ -61,7 +62,7 @@ fn dam_break_front_and_height_and_hydrostatic_pressure_match_experiment() {
 #[test]
 fn study_sweeps_precisions_and_reports_the_f32_floor() {
     let dir = tempfile::tempdir().unwrap();
-    let v = mps(&["study", "--quick"], dir.path());
+    let v = run_quick(&["study", "--quick"], dir.path());
     let points = v["points"].as_array().unwrap();
     assert_eq!(points.len(), 3 * 4 * 2);
     let find = |precision: &str, tol: f64, solver: &str| {
