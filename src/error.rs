@@ -19,6 +19,11 @@ pub enum Cause {
         speed: f64,
         bound: f64,
     },
+    /// In a run over several ranks: another rank failed at this point (its own error says
+    /// why), so this one stops too instead of waiting for it.
+    OtherRank {
+        rank: Option<usize>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -45,6 +50,8 @@ impl fmt::Display for SimulationError {
                 "the flow diverged: max|u| = {speed:.3e} m/s exceeds {bound:.1} m/s, ten times \
                  the speed of a fall through the whole domain"
             ),
+            Cause::OtherRank { rank: Some(rank) } => write!(f, "rank {rank} failed here"),
+            Cause::OtherRank { rank: None } => write!(f, "another rank failed here"),
         }
     }
 }

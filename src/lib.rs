@@ -44,6 +44,7 @@
 
 pub mod checkpoint;
 pub mod chunked_rows;
+pub mod decomposition;
 pub mod error;
 pub mod neighbours;
 pub mod output;

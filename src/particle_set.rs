@@ -2,7 +2,8 @@
 
 use mps_kernels::Real;
 
-use crate::neighbours::{Neighbourhood, Rows, SearchMethod};
+use crate::decomposition::{transport, Decomposition, Transport};
+use crate::neighbours::{Neighbourhood, Rows, SearchMethod, CELLS_PER_RADIUS};
 use crate::particles::Particles;
 use crate::scene::Scene;
 use crate::scheme::Walls;
@@ -16,6 +17,8 @@ pub struct ParticleSet<R> {
     pub particles: Particles<R>,
     pub neighbourhood: Neighbourhood<R>,
     ghosts: usize,
+    /// This rank's share of a run over several processes; `None` in one process.
+    pub decomposition: Option<Decomposition>,
 }
 
 impl<R: Real> ParticleSet<R> {
@@ -33,16 +36,54 @@ impl<R: Real> ParticleSet<R> {
             particles: Particles::from_initial(&scene.particles),
             neighbourhood: Neighbourhood::new(scene.domain, list_radius, search, rows),
             ghosts: 0,
+            decomposition: None,
         }
+    }
+
+    /// Makes this set one rank's share of the scene: slabs along the domain's longest axis
+    /// on the grid's cell boundaries, copies within the list radius of the slab (a particle
+    /// can come that close to an own one before the list, and with it the copies, is
+    /// rebuilt).
+    pub fn distribute(
+        &mut self,
+        domain: &crate::scene::Aabb,
+        transport: Box<dyn Transport>,
+    ) -> Result<(), String> {
+        let radius = self.neighbourhood.list().radius();
+        let mut decomposition =
+            Decomposition::new(transport, domain, radius / CELLS_PER_RADIUS, radius)?;
+        decomposition.start(&mut self.particles);
+        self.decomposition = Some(decomposition);
+        Ok(())
+    }
+
+    /// Whether particle `i` is a copy of another rank's (never in one process).
+    pub fn is_copy(&self, i: usize) -> bool {
+        self.decomposition.as_ref().is_some_and(|d| d.copies()[i])
     }
 
     /// Makes the list cover `radius` at the current positions, re-sorting if needed.
     /// Returns the ghosts removed by a rebuild.
+    /// Over several ranks the decision is global: when the list expires on any rank, every
+    /// rank redistributes its particles and rebuilds; the ghosts are those of every rank.
     pub fn refresh(&mut self, radius: f64) -> usize {
-        let ghosts = self
-            .neighbourhood
-            .refresh(&mut self.particles, radius)
-            .map_or(0, |r| r.ghosts);
+        let ghosts = match &mut self.decomposition {
+            None => self
+                .neighbourhood
+                .refresh(&mut self.particles, radius)
+                .map_or(0, |r| r.ghosts),
+            Some(d) => {
+                let stale = !self.neighbourhood.covers(&self.particles, radius);
+                if !transport::any(d.transport(), stale) {
+                    return 0;
+                }
+                d.redistribute(&mut self.particles);
+                let owned = d.owned();
+                self.neighbourhood.rebuild(&mut self.particles);
+                d.bind(&self.particles);
+                transport::sum(d.transport(), (owned - d.owned()) as f64) as usize
+            }
+        };
         self.ghosts += ghosts;
         ghosts
     }

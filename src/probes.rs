@@ -11,6 +11,7 @@
 
 use mps_kernels::Real;
 
+use crate::decomposition::Transport;
 use crate::neighbours::Neighbourhood;
 use crate::particles::{ParticleType, Particles};
 use crate::scene::probe::{Probe, ProbeGeometry, ProbeKind};
@@ -53,14 +54,35 @@ pub fn sample<R: Real>(
     g: &ProbeGeometry,
     out: &mut Vec<f64>,
 ) {
+    sample_shared(particles, hood, probes, g, out, |_| false, None)
+}
+
+/// [`sample`] over the own particles of one rank (`copy` says which are copies), the sums
+/// completed over every rank by `transport`: each rank adds what it owns, so every rank
+/// gets the values one process would.
+pub fn sample_shared<R: Real>(
+    particles: &Particles<R>,
+    hood: &Neighbourhood<R>,
+    probes: &[Probe],
+    g: &ProbeGeometry,
+    out: &mut Vec<f64>,
+    copy: impl Fn(usize) -> bool,
+    transport: Option<&dyn Transport>,
+) {
     let kind = &particles.kind;
     out.clear();
     out.extend(probes.iter().map(|probe| match probe.kind {
         ProbeKind::Pressure(point) => {
-            let wet = |j: usize| matches!(kind[j], ParticleType::Fluid | ParticleType::Wall);
+            let wet =
+                |j: usize| matches!(kind[j], ParticleType::Fluid | ParticleType::Wall) && !copy(j);
             let (sum, total) = weighted(particles, hood, g, point, wet, |j| {
                 particles.pressure[j].as_f64()
             });
+            let mut sums = [sum, total];
+            if let Some(t) = transport {
+                t.sum(&mut sums);
+            }
+            let [sum, total] = sums;
             if total > 0.0 {
                 sum / total
             } else {
@@ -68,22 +90,49 @@ pub fn sample<R: Real>(
             }
         }
         ProbeKind::Level { x, z } => {
-            let fluid = |j: usize| kind[j] == ParticleType::Fluid;
+            let fluid = |j: usize| kind[j] == ParticleType::Fluid && !copy(j);
             let density = |y: f64| weighted(particles, hood, g, [x, y, z], fluid, |_| 1.0).1 / g.n0;
-            let step = LEVEL_SAMPLE * g.l0;
-            // Start half a spacing above the floor, at the first layer's centres.
-            let (mut y, mut below) = (g.floor + 0.5 * g.l0, density(g.floor + 0.5 * g.l0));
-            if below < 0.5 {
-                return 0.0;
-            }
-            while y + step <= g.top {
-                let above = density(y + step);
-                if above < 0.5 {
-                    return y + step * (below - 0.5) / (below - above) - g.floor;
+            match transport {
+                None => level(g, density),
+                Some(t) => {
+                    // Every sample at once, summed over the ranks in one reduction.
+                    let mut table: Vec<f64> = level_heights(g).map(density).collect();
+                    t.sum(&mut table);
+                    let mut next = table.into_iter();
+                    level(g, |_| next.next().unwrap_or(0.0))
                 }
-                (y, below) = (y + step, above);
             }
-            y - g.floor
         }
     }));
+}
+
+/// The heights the level gauge samples, in order: half a spacing above the floor (the first
+/// layer's centres), then every [`LEVEL_SAMPLE`] l0 up to the top.
+fn level_heights(g: &ProbeGeometry) -> impl Iterator<Item = f64> + '_ {
+    let step = LEVEL_SAMPLE * g.l0;
+    std::iter::successors(Some(g.floor + 0.5 * g.l0), move |&y| {
+        (y + step <= g.top).then_some(y + step)
+    })
+}
+
+/// The surface height above the floor from the fluid's relative number density at the
+/// heights of [`level_heights`], asked for in order.
+fn level(g: &ProbeGeometry, mut density: impl FnMut(f64) -> f64) -> f64 {
+    let step = LEVEL_SAMPLE * g.l0;
+    let mut heights = level_heights(g);
+    let Some(mut y) = heights.next() else {
+        return 0.0;
+    };
+    let mut below = density(y);
+    if below < 0.5 {
+        return 0.0;
+    }
+    for next in heights {
+        let above = density(next);
+        if above < 0.5 {
+            return y + step * (below - 0.5) / (below - above) - g.floor;
+        }
+        (y, below) = (next, above);
+    }
+    y - g.floor
 }

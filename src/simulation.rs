@@ -2,9 +2,10 @@
 //! the working precision `R` only: the format-dependent assembly and solve sit behind
 //! [`PressureSolver`], chosen at run time.
 
-use mps_kernels::{Real, SolverKind};
+use mps_kernels::{Real, SolverKind, WholeSystem};
 use serde::{Deserialize, Serialize};
 
+use crate::decomposition::{transport, Decomposition, RowDistribution, Transport};
 use crate::error::{Cause, SimulationError};
 use crate::neighbours::SearchMethod;
 use crate::particle_set::ParticleSet;
@@ -16,12 +17,14 @@ use crate::stages::corrective::Corrections;
 use crate::stages::diagnostics::{diagnostics, Diagnostics};
 use crate::stages::pairs::Pairs;
 use crate::stages::pressure_gradient::carries_pressure;
-use crate::stages::pressure_solve::{initial_guess, store_pressure, PressureSolver};
+use crate::stages::pressure_solve::{
+    initial_guess, store_pressure, MatrixSize, PressureSolver, Solved,
+};
 use crate::stages::pressure_system::LaplacianRows;
 use crate::stages::source::{density_rates, source};
 use crate::stages::{
-    boundary, collision, gravity_viscosity, movement, number_density, pressure_gradient, shifting,
-    wall_pressure, Coefficients,
+    boundary, collision, gravity_viscosity, movement, norm2, number_density, pressure_gradient,
+    shifting, wall_pressure, Coefficients,
 };
 use crate::timers::{Phase, PhaseTimes};
 use rayon::prelude::*;
@@ -162,6 +165,36 @@ impl<R: Real> Simulation<R> {
         }
     }
 
+    /// Makes this simulation one rank's share of a run over the ranks of `transport`.
+    /// Every rank builds the whole scene, then keeps its slab.
+    pub fn distribute(&mut self, transport: Box<dyn Transport>) -> Result<(), String> {
+        if self.scheme.gradient == Gradient::Cmps && transport.size() > 1 {
+            return Err(
+                "the CMPS gradient reads its neighbours' minimum pressures, which the ranks \
+                 do not exchange yet: run it in one process"
+                    .into(),
+            );
+        }
+        let domain = self.domain;
+        self.set.distribute(&domain, transport)
+    }
+
+    /// `(rank, ranks)`: `(0, 1)` in one process.
+    pub fn ranks(&self) -> (usize, usize) {
+        self.set
+            .decomposition
+            .as_ref()
+            .map_or((0, 1), |d| (d.rank(), d.size()))
+    }
+
+    /// This rank's own particles (every particle in one process).
+    pub fn own_particles(&self) -> std::borrow::Cow<'_, Particles<R>> {
+        match &self.set.decomposition {
+            None => std::borrow::Cow::Borrowed(&self.set.particles),
+            Some(d) => std::borrow::Cow::Owned(d.own(&self.set.particles)),
+        }
+    }
+
     pub fn scheme(&self) -> &Scheme {
         &self.scheme
     }
@@ -285,7 +318,8 @@ impl<R: Real> Simulation<R> {
             gravity_viscosity::gravity_viscosity(&set.particles, list, &c, acceleration);
             movement::move_explicit(&mut set.particles, acceleration, c.dt);
         });
-        progress.check_finite("explicit move", &self.set.particles)
+        self.sync_copies(progress);
+        self.check_finite(progress, "explicit move")
     }
 
     /// Step 4: collisions, unless the scheme's model is the textbook's and the scene has none.
@@ -307,7 +341,8 @@ impl<R: Real> Simulation<R> {
                 after,
             )
         });
-        progress.check_finite("collision", &self.set.particles)
+        self.sync_copies(progress);
+        self.check_finite(progress, "collision")
     }
 
     /// Step 5: number density, the pressure system and its solve.
@@ -325,10 +360,15 @@ impl<R: Real> Simulation<R> {
         progress.times.measure(Phase::Other, || {
             number_density::number_density(&mut set.particles, &work.pairs)
         });
+        if let Some(d) = &set.decomposition {
+            progress
+                .times
+                .measure(Phase::Exchange, || d.refresh_particles(&mut set.particles));
+        }
         let solver = &mut self.pressure_solver;
         let (isolated, size) = progress.times.measure(Phase::Assembly, || {
             let particles = &set.particles;
-            boundary::classify(
+            boundary::mark_surface(
                 particles,
                 &work.pairs,
                 &c,
@@ -336,6 +376,11 @@ impl<R: Real> Simulation<R> {
                 &mut work.unknowns,
                 &mut work.dirichlet,
             );
+            let copies = set.decomposition.as_ref().map_or(&[][..], |d| d.copies());
+            if let Some(d) = &set.decomposition {
+                share_surface(d, &particles.id, &mut work.unknowns, &mut work.dirichlet);
+            }
+            boundary::number_unknowns(particles, &scheme, &mut work.unknowns, copies);
             let rows = &mut work.laplacian;
             rows.rebuild(
                 particles,
@@ -345,6 +390,10 @@ impl<R: Real> Simulation<R> {
                 &c,
                 &scheme,
             );
+            if let Some(d) = &set.decomposition {
+                let (ids, row_of) = (&particles.id, &work.unknowns.row_of);
+                rows.reach_across(|reached| share_reach(d, ids, row_of, reached));
+            }
             let size = solver.assemble(rows);
             if scheme.source == Source::ErrorCompensating {
                 density_rates(particles, &work.pairs, &c, &scheme, &mut work.rates);
@@ -359,10 +408,16 @@ impl<R: Real> Simulation<R> {
                 &work.rates,
                 &mut work.b,
             );
-            (rows.isolated().iter().filter(|&&x| x).count(), size)
+            let owned = &rows.isolated()[..work.unknowns.owned_rows];
+            (owned.iter().filter(|&&x| x).count(), size)
         });
-        let size =
-            size.map_err(|e| progress.fail("pressure matrix assembly", Cause::Assembly(e)))?;
+        let size = size.map_err(|e| progress.fail("pressure matrix assembly", Cause::Assembly(e)));
+        let size = agree(
+            set.decomposition.as_ref(),
+            "pressure matrix assembly",
+            progress.step,
+            size,
+        )?;
         let floor = <R as Real>::from_f64(
             scheme
                 .negative_pressure
@@ -379,7 +434,18 @@ impl<R: Real> Simulation<R> {
                 } else {
                     &[]
                 };
-                let solved = solver.solve(&work.b, &mut work.guess, aggregates)?;
+                let solved = match &set.decomposition {
+                    None => solver.solve(&work.b, &mut work.guess, aggregates, &WholeSystem)?,
+                    Some(d) => {
+                        let rows = RowDistribution {
+                            decomposition: d,
+                            ids: &set.particles.id,
+                            row_of: &work.unknowns.row_of,
+                            owned_rows: work.unknowns.owned_rows,
+                        };
+                        solver.solve(&work.b, &mut work.guess, aggregates, &rows)?
+                    }
+                };
                 store_pressure(
                     &mut set.particles,
                     &work.unknowns,
@@ -389,7 +455,13 @@ impl<R: Real> Simulation<R> {
                 );
                 Ok(solved)
             })
-            .map_err(|e| progress.fail("pressure solve", Cause::Solve(e)))?;
+            .map_err(|e| progress.fail("pressure solve", Cause::Solve(e)));
+        let solved = agree(
+            set.decomposition.as_ref(),
+            "pressure solve",
+            progress.step,
+            solved,
+        )?;
         progress.times.measure(Phase::Other, || {
             if scheme.walls == Walls::Hydrostatic {
                 wall_pressure::extrapolate_wall_pressure(
@@ -408,6 +480,12 @@ impl<R: Real> Simulation<R> {
                 }
             }
         });
+        if let Some(d) = &set.decomposition {
+            progress
+                .times
+                .measure(Phase::Exchange, || d.refresh_particles(&mut set.particles));
+            return Ok(self.distributed_outcome(&solved, isolated, size));
+        }
         let particles = &set.particles;
         Ok(PressureOutcome {
             fluid: particles
@@ -449,17 +527,22 @@ impl<R: Real> Simulation<R> {
                 &mut work.acceleration,
             );
             movement::move_pressure(&mut set.particles, &work.acceleration, c.dt);
-            if scheme.regularisation == Regularisation::Shifting {
+        });
+        if scheme.regularisation == Regularisation::Shifting {
+            self.sync_copies(progress);
+            let (set, work) = (&mut self.set, &mut self.work);
+            progress.times.measure(Phase::Other, || {
                 shifting::shift(
                     &mut set.particles,
                     &work.pairs,
                     &work.unknowns,
                     &c,
                     &mut work.shifts,
-                );
-            }
-        });
-        progress.check_finite("pressure correction", &self.set.particles)
+                )
+            });
+        }
+        self.sync_copies(progress);
+        self.check_finite(progress, "pressure correction")
     }
 
     /// The per-step figures of the flow for the log.
@@ -467,8 +550,161 @@ impl<R: Real> Simulation<R> {
         self.refresh(progress, self.parameters.density_radius());
         let c = self.coefficients;
         let (set, l0) = (&self.set, self.parameters.l0);
-        progress.times.measure(Phase::Other, || {
+        let local = progress.times.measure(Phase::Other, || {
             diagnostics(&set.particles, set.neighbourhood.list(), &c, l0)
-        })
+        });
+        let Some(d) = &set.decomposition else {
+            return local;
+        };
+        // Maxima do not mind copies (they hold their owners' values); the energy does.
+        let copies = d.copies();
+        let speed2: f64 = (0..set.particles.len())
+            .filter(|&i| !copies[i] && set.particles.kind[i] == ParticleType::Fluid)
+            .map(|i| norm2(&set.particles.velocity[i]).as_f64())
+            .sum();
+        let t = d.transport();
+        let mass = c.density.as_f64() * l0.powi(3);
+        Diagnostics {
+            max_speed: t.max(local.max_speed),
+            front_x: t.max(local.front_x),
+            back_height: t.max(local.back_height),
+            kinetic_energy: 0.5 * mass * transport::sum(t, speed2),
+            max_pressure: t.max(local.max_pressure),
+        }
+    }
+
+    /// Fails the step on every rank if a stage left a non-finite value on any.
+    fn check_finite(
+        &self,
+        progress: &StepProgress,
+        phase: &'static str,
+    ) -> Result<(), SimulationError> {
+        let local = progress.check_finite(phase, &self.set.particles);
+        agree(self.set.decomposition.as_ref(), phase, progress.step, local)
+    }
+
+    /// Overwrites the copies with their owners' particles (nothing in one process).
+    fn sync_copies(&mut self, progress: &mut StepProgress) {
+        let set = &mut self.set;
+        if let Some(d) = &set.decomposition {
+            progress
+                .times
+                .measure(Phase::Exchange, || d.refresh_particles(&mut set.particles));
+        }
+    }
+
+    /// The pressure stage's figures summed over the ranks, each rank counting its own
+    /// particles and rows.
+    fn distributed_outcome(
+        &self,
+        solved: &Solved,
+        isolated: usize,
+        size: MatrixSize,
+    ) -> PressureOutcome {
+        let (set, work) = (&self.set, &self.work);
+        let Some(d) = &set.decomposition else {
+            unreachable!("called for distributed runs only")
+        };
+        let copies = d.copies();
+        let own = |i: usize| !copies[i];
+        let p = &set.particles;
+        let owned_rows = work.unknowns.owned_rows;
+        let mut figures = [
+            (0..p.len())
+                .filter(|&i| own(i) && p.kind[i] == ParticleType::Fluid)
+                .count() as f64,
+            (0..p.len())
+                .filter(|&i| own(i) && set.neighbourhood.has_row(i))
+                .map(|i| work.pairs.laplacian(i).len())
+                .sum::<usize>() as f64,
+            owned_rows as f64,
+            (0..p.len())
+                .filter(|&i| own(i) && work.unknowns.surface[i])
+                .count() as f64,
+            isolated as f64,
+            (0..owned_rows)
+                .map(|r| 1 + work.laplacian.row(r).len())
+                .sum::<usize>() as f64,
+            size.bytes as f64,
+        ];
+        d.transport().sum(&mut figures);
+        let [fluid, pairs, unknowns, surface, isolated, nnz, bytes] = figures.map(|x| x as usize);
+        PressureOutcome {
+            setup: solved.setup_seconds,
+            fluid,
+            pairs,
+            iterations: solved.stats.iterations,
+            residual: solved.stats.relative_residual,
+            unknowns,
+            surface,
+            isolated,
+            nnz,
+            bytes,
+        }
+    }
+}
+
+/// Gives every copy its owner's surface flag and surface pressure, which depend on
+/// neighbours a copy at the halo's edge lacks.
+fn share_surface<R: Real>(
+    d: &Decomposition,
+    ids: &[u32],
+    unknowns: &mut boundary::Unknowns,
+    dirichlet: &mut [R],
+) {
+    let surface = &mut unknowns.surface;
+    let flag = |s: bool| if s { R::one() } else { R::zero() };
+    let incoming = d.send_values(ids, |i| Some([flag(surface[i]), dirichlet[i]]));
+    d.receive_values(&incoming, |k, [on, value]: [R; 2]| {
+        surface[k] = on != R::zero();
+        dirichlet[k] = value;
+    });
+}
+
+/// One round of [`LaplacianRows::reach_across`]: the owners' reached flags merged into the
+/// copies' rows; whether any rank reached a new row.
+fn share_reach(d: &Decomposition, ids: &[u32], row_of: &[u32], reached: &mut [bool]) -> bool {
+    let mut flags: Vec<u8> = reached.iter().map(|&r| u8::from(r)).collect();
+    d.refresh_rows(ids, row_of, &mut flags, |local, owner| *local |= owner);
+    let mut changed = false;
+    for (r, &f) in reached.iter_mut().zip(&flags) {
+        if f != 0 && !*r {
+            *r = true;
+            changed = true;
+        }
+    }
+    transport::any(d.transport(), changed)
+}
+
+/// `local` on this rank, agreed among the ranks: if any rank failed, every rank fails
+/// here (the first failing rank named on the others), so none waits for a rank that
+/// has stopped. One process: `local` itself.
+fn agree<T>(
+    decomposition: Option<&Decomposition>,
+    phase: &'static str,
+    step: usize,
+    local: Result<T, SimulationError>,
+) -> Result<T, SimulationError> {
+    let Some(d) = decomposition else {
+        return local;
+    };
+    let t = d.transport();
+    // The lowest failing rank, as the largest of `size - rank`.
+    let mine = if local.is_err() {
+        (d.size() - d.rank()) as f64
+    } else {
+        0.0
+    };
+    let failed = t.max(mine);
+    match local {
+        Err(e) => Err(e),
+        Ok(_) if failed > 0.0 => Err(SimulationError {
+            step,
+            phase,
+            cause: Cause::OtherRank {
+                rank: Some(d.size() - failed as usize),
+            },
+        }),
+        ok => ok,
     }
 }

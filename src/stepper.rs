@@ -7,7 +7,9 @@ use std::path::Path;
 use mps_kernels::Real;
 
 use crate::checkpoint::{self, Header, State};
+use crate::decomposition::{Traffic, Transport};
 use crate::error::SimulationError;
+use crate::output::summary::RankTraffic;
 use crate::output::FrameSeries;
 use crate::particles::Particles;
 use crate::probes;
@@ -36,6 +38,17 @@ pub trait Stepper: Send {
     fn write_checkpoint(&self, path: &Path, run: serde_json::Value) -> io::Result<()>;
     /// Continues from a checkpoint read by [`checkpoint::read`].
     fn restore(&mut self, header: &Header, arrays: &[u8]) -> io::Result<()>;
+    /// Makes this one rank's share of a run over the ranks of `transport`.
+    fn distribute(&mut self, transport: Box<dyn Transport>) -> Result<(), String>;
+    /// `(rank, ranks)`: `(0, 1)` in one process.
+    fn ranks(&self) -> (usize, usize);
+    /// Traffic this rank has sent (zero in one process).
+    fn traffic(&self) -> Traffic;
+    /// The traffic of every rank per step over `steps` steps (every rank calls it
+    /// together); `None` in one process.
+    fn rank_traffic(&self, steps: usize) -> Option<RankTraffic>;
+    /// Whether `local` holds on any rank (`local` itself in one process).
+    fn any(&self, local: bool) -> bool;
 }
 
 impl<R: Real> Stepper for Simulation<R> {
@@ -72,16 +85,40 @@ impl<R: Real> Stepper for Simulation<R> {
     }
 
     fn particles(&self) -> Particles<f64> {
-        Simulation::particles(self).to_f64()
+        self.own_particles().to_f64()
     }
 
     fn sample_probes(&self, probes: &[Probe], geometry: &ProbeGeometry, out: &mut Vec<f64>) {
         let set = self.particle_set();
-        probes::sample(&set.particles, &set.neighbourhood, probes, geometry, out)
+        match &set.decomposition {
+            None => probes::sample(&set.particles, &set.neighbourhood, probes, geometry, out),
+            Some(d) => probes::sample_shared(
+                &set.particles,
+                &set.neighbourhood,
+                probes,
+                geometry,
+                out,
+                |i| d.copies()[i],
+                Some(d.transport()),
+            ),
+        }
     }
 
     fn write_frame(&self, frames: &mut FrameSeries) -> io::Result<()> {
-        frames.write(self.steps(), self.time(), Simulation::particles(self))
+        let set = self.particle_set();
+        let Some(d) = &set.decomposition else {
+            return frames.write(self.steps(), self.time(), Simulation::particles(self));
+        };
+        let all = frames.csv().then(|| d.gather(&set.particles)).flatten();
+        let own = self.own_particles();
+        frames.write_piece(
+            self.steps(),
+            self.time(),
+            &own,
+            d.rank(),
+            d.size(),
+            all.as_ref(),
+        )
     }
 
     fn write_checkpoint(&self, path: &Path, run: serde_json::Value) -> io::Result<()> {
@@ -91,5 +128,43 @@ impl<R: Real> Stepper for Simulation<R> {
     fn restore(&mut self, header: &Header, arrays: &[u8]) -> io::Result<()> {
         checkpoint::state::<R>(header, arrays)?.restore(self);
         Ok(())
+    }
+
+    fn distribute(&mut self, transport: Box<dyn Transport>) -> Result<(), String> {
+        Simulation::distribute(self, transport)
+    }
+
+    fn ranks(&self) -> (usize, usize) {
+        Simulation::ranks(self)
+    }
+
+    fn traffic(&self) -> Traffic {
+        self.particle_set()
+            .decomposition
+            .as_ref()
+            .map_or_else(Traffic::default, |d| d.transport().traffic())
+    }
+
+    fn rank_traffic(&self, steps: usize) -> Option<RankTraffic> {
+        let d = self.particle_set().decomposition.as_ref()?;
+        let (t, mine) = (d.transport(), d.transport().traffic());
+        let per_step = 1.0 / steps.max(1) as f64;
+        let mut sums = [mine.messages as f64, mine.bytes as f64];
+        t.sum(&mut sums);
+        let ranks = d.size() as f64;
+        Some(RankTraffic {
+            messages_per_step: sums[0] / ranks * per_step,
+            bytes_per_step: sums[1] / ranks * per_step,
+            max_bytes_per_step: t.max(mine.bytes as f64) * per_step,
+            reductions_per_step: mine.reductions as f64 * per_step,
+            imbalance: d.imbalance(),
+        })
+    }
+
+    fn any(&self, local: bool) -> bool {
+        match &self.particle_set().decomposition {
+            None => local,
+            Some(d) => crate::decomposition::transport::any(d.transport(), local),
+        }
     }
 }

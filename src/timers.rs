@@ -11,6 +11,8 @@ pub enum Phase {
     Assembly,
     Solve,
     Other,
+    /// Halo exchanges between ranks outside the solve (none in one process).
+    Exchange,
 }
 
 /// Seconds spent per phase.
@@ -20,6 +22,9 @@ pub struct PhaseTimes {
     pub assembly: f64,
     pub solve: f64,
     pub other: f64,
+    /// Refreshing the copies of other ranks' particles between stages.
+    #[serde(default)]
+    pub exchange: f64,
 }
 
 impl PhaseTimes {
@@ -37,11 +42,12 @@ impl PhaseTimes {
             Phase::Assembly => &mut self.assembly,
             Phase::Solve => &mut self.solve,
             Phase::Other => &mut self.other,
+            Phase::Exchange => &mut self.exchange,
         }
     }
 
     pub fn total(&self) -> f64 {
-        self.neighbours + self.assembly + self.solve + self.other
+        self.neighbours + self.assembly + self.solve + self.other + self.exchange
     }
 
     pub fn add(&mut self, other: &PhaseTimes) {
@@ -49,6 +55,7 @@ impl PhaseTimes {
         self.assembly += other.assembly;
         self.solve += other.solve;
         self.other += other.other;
+        self.exchange += other.exchange;
     }
 
     /// `[neighbours, assembly, solve, other]`.

@@ -28,6 +28,7 @@ pub use formats::{
 pub use precision::Precision;
 pub use real::{Native, Real, Stored};
 pub use solvers::{
-    Identity, Jacobi, Multigrid, MultigridOptions, Preconditioner, Setup, SetupError, SolveError,
-    SolveOptions, SolveStats, SolverKind, SolverWorkspace, SymmetricGaussSeidel,
+    Distribution, Identity, Jacobi, Multigrid, MultigridOptions, Preconditioner, Setup, SetupError,
+    SolveError, SolveOptions, SolveStats, SolverKind, SolverWorkspace, SymmetricGaussSeidel,
+    WholeSystem,
 };

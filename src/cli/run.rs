@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::args::{ResumeArgs, RunArgs};
 use super::interrupt;
 use crate::checkpoint::Checkpoint;
+use crate::decomposition::Transport;
 use crate::error::Error;
 use crate::output::atomic::probe_writable;
 use crate::output::summary::{write_summary, Summary};
@@ -148,11 +149,31 @@ fn spacing(args: &RunArgs, scene: &SceneDescription) -> Result<f64, Error> {
 
 pub fn run(args: &RunArgs, backend: Backend) -> Result<(), Error> {
     let record = RunRecord::new(args, backend)?;
-    let runner = Runner::new(
+    let mut runner = Runner::new(
         record.scene()?,
         Settings::from_record(&record.settings, backend)?,
     )?;
+    // Held to the end: a rank of one keeps MPI open until the run is done.
+    let _single_rank = distribute(&mut runner)?;
     drive(&record, runner)
+}
+
+/// Built with the `mpi` feature, a run is shared by the ranks `mpirun` started; each builds
+/// the scene and keeps its slab. One rank (or no `mpirun`) runs the one-process pipeline,
+/// which costs nothing for halos that would be empty.
+#[cfg(feature = "mpi")]
+fn distribute(runner: &mut Runner) -> Result<Option<Box<dyn Transport>>, Error> {
+    let transport = crate::decomposition::mpi::MpiTransport::init().map_err(Error::Config)?;
+    if transport.size() == 1 {
+        return Ok(Some(Box::new(transport)));
+    }
+    runner.distribute(Box::new(transport))?;
+    Ok(None)
+}
+
+#[cfg(not(feature = "mpi"))]
+fn distribute(_: &mut Runner) -> Result<Option<Box<dyn Transport>>, Error> {
+    Ok(None)
 }
 
 /// `mps resume DIR`: the checkpoint's configuration, state and progress.
@@ -179,8 +200,11 @@ pub fn resume(args: &ResumeArgs, backend: Backend) -> Result<(), Error> {
 }
 
 fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {
+    // Over several ranks, rank 0 speaks for the run.
+    let (rank, ranks) = runner.ranks();
+    let root = rank == 0;
     // Fail before any work if the summary could not be written at the end.
-    if let Some(path) = &record.summary {
+    if let (Some(path), true) = (&record.summary, root) {
         probe_writable(path).map_err(Error::io(format!(
             "cannot write the summary {}",
             path.display()
@@ -188,7 +212,15 @@ fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {
     }
     let scene = runner.scene();
     let s = runner.settings();
-    println!(
+    if root && ranks > 1 {
+        println!("{ranks} ranks, slabs rebalanced by particle count");
+    }
+    let say = |line: String| {
+        if root {
+            println!("{line}")
+        }
+    };
+    say(format!(
         "{}: {} particles ({} fluid), l0 = {} m; {} / {} / {}, {} backend, {} threads",
         scene.name,
         scene.particles.len(),
@@ -203,8 +235,13 @@ fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {
         } else {
             s.threads
         }
-    );
-    let progress = ProgressBar::new(0).with_style(
+    ));
+    let progress = if root {
+        ProgressBar::new(0)
+    } else {
+        ProgressBar::hidden()
+    };
+    let progress = progress.with_style(
         ProgressStyle::with_template(
             "[{elapsed_precise}] {bar:30} step {pos}/{len} {msg} ETA {eta}",
         )
@@ -221,7 +258,8 @@ fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {
                     report.time, report.cg_iterations, report.unknowns
                 ));
             }
-            Event::Warning(warning) => progress.suspend(|| eprintln!("{warning}")),
+            Event::Warning(warning) if root => progress.suspend(|| eprintln!("{warning}")),
+            Event::Warning(_) => {}
         });
     let outcome = runner.run(&record.plan()?, hooks);
     progress.finish_and_clear();
@@ -232,6 +270,9 @@ fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {
             (summary, Err(error))
         }
     };
+    if !root {
+        return result;
+    }
     print_summary(&summary);
     let written = match &record.summary {
         Some(path) => {

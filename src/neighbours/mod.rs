@@ -23,7 +23,7 @@ use crate::scene::Aabb;
 
 /// Cells per list radius: half-radius cells scan 5^3 cells of (r/2)^3 instead of 3^3 cells
 /// of r^3, about 40 % fewer candidate pairs.
-const CELLS_PER_RADIUS: f64 = 2.0;
+pub const CELLS_PER_RADIUS: f64 = 2.0;
 
 /// Which particles get a row of neighbours (every particle is a neighbour of the rows).
 #[derive(Clone, Copy, Debug, PartialEq)]

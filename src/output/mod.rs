@@ -41,6 +41,11 @@ impl FrameSeries {
         Ok(series)
     }
 
+    /// Whether each frame also gets a CSV.
+    pub fn csv(&self) -> bool {
+        self.csv
+    }
+
     /// (time, file) of the frames written so far.
     pub fn frames(&self) -> &[(f64, String)] {
         &self.frames
@@ -60,6 +65,35 @@ impl FrameSeries {
             csv::write_particles_csv(&self.dir.join(format!("{stem}.csv")), particles)?;
         }
         self.frames.push((time, vtu));
+        pvd::write_pvd(&self.dir.join("particles.pvd"), &self.frames)
+    }
+
+    /// Writes rank `rank`'s piece of the frame of `step` (its own particles); rank 0 also
+    /// writes the `.pvtu` joining the `ranks` pieces, the collection, and the CSV of `all`
+    /// (every rank's particles, gathered on it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn write_piece<R: Real>(
+        &mut self,
+        step: usize,
+        time: f64,
+        own: &Particles<R>,
+        rank: usize,
+        ranks: usize,
+        all: Option<&Particles<R>>,
+    ) -> io::Result<()> {
+        let stem = format!("particles_{step:06}");
+        let piece = |r: usize| format!("{stem}_{r}.vtu");
+        vtu::write_vtu(&self.dir.join(piece(rank)), own)?;
+        let pvtu = format!("{stem}.pvtu");
+        self.frames.push((time, pvtu.clone()));
+        if rank != 0 {
+            return Ok(());
+        }
+        let pieces: Vec<String> = (0..ranks).map(piece).collect();
+        vtu::write_pvtu::<R>(&self.dir.join(&pvtu), &pieces)?;
+        if let (true, Some(all)) = (self.csv, all) {
+            csv::write_particles_csv(&self.dir.join(format!("{stem}.csv")), all)?;
+        }
         pvd::write_pvd(&self.dir.join("particles.pvd"), &self.frames)
     }
 }

@@ -72,6 +72,30 @@ pub struct Summary {
     pub diverged_at_step: Option<usize>,
     /// The checkpoint step this run continued from, if it was resumed.
     pub resumed_from_step: Option<usize>,
+    /// Processes (MPI ranks) that shared the run; 1 in one process.
+    #[serde(default = "one")]
+    pub ranks: usize,
+    /// What the ranks sent each other; absent in one process.
+    #[serde(default)]
+    pub traffic: Option<RankTraffic>,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// Halo and reduction traffic of a distributed run, per rank and step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RankTraffic {
+    /// Messages with at least one byte, mean over the ranks.
+    pub messages_per_step: f64,
+    pub bytes_per_step: f64,
+    /// The busiest rank's bytes.
+    pub max_bytes_per_step: f64,
+    /// Global sums and maxima (every rank takes part in each).
+    pub reductions_per_step: f64,
+    /// The largest rank's particles over the mean at the last rebalance (1: even).
+    pub imbalance: f64,
 }
 
 impl Summary {

@@ -42,6 +42,56 @@ fn float_type<R: Real>() -> &'static str {
     }
 }
 
+/// `(name, VTK type, components)` of the point arrays, in file order.
+fn point_layout<R: Real>() -> [(&'static str, &'static str, usize); 5] {
+    let float = float_type::<R>();
+    [
+        ("velocity", float, 3),
+        ("pressure", float, 1),
+        ("number_density", float, 1),
+        ("type", "UInt8", 1),
+        ("id", "UInt32", 1),
+    ]
+}
+
+/// The parallel file (`.pvtu`) that joins the pieces of one frame written by the ranks of a
+/// distributed run, each a `.vtu` of its own particles.
+pub fn write_pvtu<R: Real>(path: &Path, pieces: &[String]) -> io::Result<()> {
+    write_atomic(path, |out| {
+        writeln!(out, "<?xml version=\"1.0\"?>")?;
+        writeln!(
+            out,
+            "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
+             header_type=\"UInt64\">"
+        )?;
+        writeln!(out, "  <PUnstructuredGrid GhostLevel=\"0\">")?;
+        writeln!(
+            out,
+            "    <PPointData Scalars=\"pressure\" Vectors=\"velocity\">"
+        )?;
+        for (name, vtk_type, components) in point_layout::<R>() {
+            writeln!(
+                out,
+                "      <PDataArray type=\"{vtk_type}\" Name=\"{name}\" \
+                 NumberOfComponents=\"{components}\"/>"
+            )?;
+        }
+        writeln!(out, "    </PPointData>")?;
+        writeln!(out, "    <PPoints>")?;
+        writeln!(
+            out,
+            "      <PDataArray type=\"{}\" Name=\"position\" NumberOfComponents=\"3\"/>",
+            float_type::<R>()
+        )?;
+        writeln!(out, "    </PPoints>")?;
+        for piece in pieces {
+            writeln!(out, "    <Piece Source=\"{piece}\"/>")?;
+        }
+        writeln!(out, "  </PUnstructuredGrid>")?;
+        writeln!(out, "</VTKFile>")
+    })
+}
+
 pub fn write_vtu<R: Real>(path: &Path, particles: &Particles<R>) -> io::Result<()> {
     let n = particles.len();
     let float = float_type::<R>();
@@ -49,33 +99,18 @@ pub fn write_vtu<R: Real>(path: &Path, particles: &Particles<R>) -> io::Result<(
     let connectivity: Vec<i64> = (0..n as i64).collect();
     let offsets: Vec<i64> = (1..=n as i64).collect();
     let cell_types = vec![VTK_VERTEX; n];
-    let point_data = [
-        array(
-            "velocity",
-            float,
-            3,
-            bytemuck::cast_slice(&particles.velocity).into(),
-        ),
-        array(
-            "pressure",
-            float,
-            1,
-            bytemuck::cast_slice(&particles.pressure).into(),
-        ),
-        array(
-            "number_density",
-            float,
-            1,
-            bytemuck::cast_slice(&particles.number_density).into(),
-        ),
-        array("type", "UInt8", 1, kinds.into()),
-        array(
-            "id",
-            "UInt32",
-            1,
-            bytemuck::cast_slice(&particles.id).into(),
-        ),
+    let bytes: [Cow<[u8]>; 5] = [
+        bytemuck::cast_slice(&particles.velocity).into(),
+        bytemuck::cast_slice(&particles.pressure).into(),
+        bytemuck::cast_slice(&particles.number_density).into(),
+        kinds.into(),
+        bytemuck::cast_slice(&particles.id).into(),
     ];
+    let point_data: Vec<Array> = point_layout::<R>()
+        .into_iter()
+        .zip(bytes)
+        .map(|((name, vtk_type, components), bytes)| array(name, vtk_type, components, bytes))
+        .collect();
     let points = [array(
         "position",
         float,

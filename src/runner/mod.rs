@@ -15,6 +15,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::Checkpoint;
+use crate::decomposition::Transport;
 use crate::error::{Cause, Error, SimulationError};
 use crate::output::summary::{peak_rss_bytes, Summary};
 use crate::particles::{ParticleType, Particles};
@@ -87,6 +88,22 @@ impl Runner {
             diverged_speed,
             probe_values: Vec::new(),
         })
+    }
+
+    /// Makes this run one rank's share of a run over the ranks of `transport` (call before
+    /// [`Runner::run`]; every rank runs the same scene and settings). Rank 0 writes the
+    /// log, the probes and the frames' collection; every rank writes its piece of each
+    /// frame.
+    pub fn distribute(&mut self, transport: Box<dyn Transport>) -> Result<(), Error> {
+        let stepper = &mut self.stepper;
+        self.pool
+            .install(|| stepper.distribute(transport))
+            .map_err(Error::Config)
+    }
+
+    /// `(rank, ranks)` of this run: `(0, 1)` in one process.
+    pub fn ranks(&self) -> (usize, usize) {
+        self.stepper.ranks()
     }
 
     pub fn scene(&self) -> &Scene {
@@ -215,8 +232,23 @@ impl Runner {
         hooks: &mut Hooks<'_>,
         outputs: &mut Outputs,
     ) -> Result<(), Error> {
+        let distributed = self.ranks().1 > 1;
+        if distributed && plan.checkpoint_every.is_some() {
+            return Err(Error::Config(
+                "checkpoints of runs over several ranks are not written yet: drop \
+                 --checkpoint-every or run in one process"
+                    .into(),
+            ));
+        }
         while !self.reached(plan.end) {
-            if hooks.cancelled() {
+            // Every rank stops at the same step, or one would wait for the others forever.
+            if self.stepper.any(hooks.cancelled()) {
+                if distributed {
+                    return Err(Error::Cancelled {
+                        step: self.steps(),
+                        checkpoint: None,
+                    });
+                }
                 let checkpoint = match (&plan.dir, plan.checkpoint_on_cancel) {
                     (Some(dir), true) => {
                         std::fs::create_dir_all(dir)
@@ -249,7 +281,8 @@ impl Runner {
             hooks.emit(Event::Step(&report));
             let written = Instant::now();
             let last = self.reached(plan.end);
-            let io = outputs.after_step(self.stepper.as_ref(), &report, &self.probe_values, last);
+            let io =
+                outputs.after_step_agreed(self.stepper.as_ref(), &report, &self.probe_values, last);
             let seconds = written.elapsed().as_secs_f64();
             self.totals.output_seconds += seconds;
             self.totals.wall_seconds += seconds;
@@ -389,6 +422,8 @@ impl Runner {
             courant_violations: t.courant_violations,
             diverged_at_step: t.diverged_at_step,
             resumed_from_step: self.resumed_from,
+            ranks: self.ranks().1,
+            traffic: self.stepper.rank_traffic(t.steps),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! of the run a checkpoint came from.
 
 use super::plan::RunPlan;
-use crate::error::Error;
+use crate::error::{Cause, Error, SimulationError};
 use crate::output::atomic::probe_writable;
 use crate::output::log::StepLog;
 use crate::output::probes::ProbeLog;
@@ -34,11 +34,20 @@ impl Outputs {
         let Some(dir) = &plan.dir else {
             return Ok(outputs);
         };
-        let probe_log = !probes.is_empty();
-        if plan.frames.is_some() || plan.checkpoint_every.is_some() || probe_log {
-            std::fs::create_dir_all(dir)
-                .and_then(|()| probe_writable(&dir.join("probe")))
-                .map_err(Error::io(format!("cannot write to {}", dir.display())))?;
+        // Over several ranks the log and probes come from rank 0 (every rank has the same
+        // figures); each rank writes its piece of the frames.
+        let (rank, ranks) = stepper.ranks();
+        let root = rank == 0;
+        let probe_log = !probes.is_empty() && root;
+        if plan.frames.is_some() || plan.checkpoint_every.is_some() || !probes.is_empty() {
+            let probe = match ranks {
+                1 => dir.join("probe"),
+                _ => dir.join(format!("probe.{rank}")),
+            };
+            let writable = std::fs::create_dir_all(dir)
+                .and_then(|()| probe_writable(&probe))
+                .map_err(Error::io(format!("cannot write to {}", dir.display())));
+            agree(stepper, "opening the outputs", writable)?;
         }
         if probe_log {
             let path = dir.join("probes.csv");
@@ -55,25 +64,32 @@ impl Outputs {
         };
         let log_path = dir.join("log.csv");
         let csv = frames.particles_csv;
-        let (series, log) = match resumed {
-            Some(written) => (
-                FrameSeries::resume(dir, csv, written)
-                    .map_err(Error::io(format!("cannot open {}", dir.display())))?,
-                StepLog::resume(&log_path, stepper.steps())
-                    .map_err(Error::io("continuing log.csv"))?,
-            ),
+        let resuming = resumed.is_some();
+        let series = match resumed {
+            Some(written) => FrameSeries::resume(dir, csv, written)
+                .map_err(Error::io(format!("cannot open {}", dir.display())))?,
             None => {
                 let mut series = FrameSeries::create(dir, csv)
-                    .map_err(Error::io(format!("cannot create {}", dir.display())))?;
-                stepper
-                    .write_frame(&mut series)
-                    .map_err(Error::io("writing frame 0"))?;
-                let log = StepLog::create(&log_path).map_err(Error::io("creating log.csv"))?;
-                (series, log)
+                    .map_err(Error::io(format!("cannot create {}", dir.display())));
+                let written = match &mut series {
+                    Ok(series) => stepper
+                        .write_frame(series)
+                        .map_err(Error::io("writing frame 0")),
+                    Err(_) => Ok(()),
+                };
+                agree(stepper, "writing frame 0", written)?;
+                series?
             }
         };
+        if root {
+            outputs.log = Some(if resuming {
+                StepLog::resume(&log_path, stepper.steps())
+                    .map_err(Error::io("continuing log.csv"))?
+            } else {
+                StepLog::create(&log_path).map_err(Error::io("creating log.csv"))?
+            });
+        }
         outputs.frames = Some((series, frames.every.max(1)));
-        outputs.log = Some(log);
         Ok(outputs)
     }
 
@@ -101,6 +117,18 @@ impl Outputs {
         Ok(())
     }
 
+    /// [`Outputs::after_step`] agreed among the ranks (see [`agree`]).
+    pub(crate) fn after_step_agreed(
+        &mut self,
+        stepper: &dyn Stepper,
+        report: &StepReport,
+        probes: &[f64],
+        last: bool,
+    ) -> Result<(), Error> {
+        let written = self.after_step(stepper, report, probes, last);
+        agree(stepper, "writing the outputs", written)
+    }
+
     /// (time, file) of the frames written so far, for checkpoints.
     pub(crate) fn frames(&self) -> &[(f64, String)] {
         self.frames.as_ref().map_or(&[], |(s, _)| s.frames())
@@ -118,4 +146,19 @@ impl Outputs {
         };
         log.and(probes)
     }
+}
+
+/// `local` agreed among the ranks of a distributed run: a rank that could not write fails,
+/// and so does every other (instead of waiting for it in the next step). One process:
+/// `local` itself.
+fn agree(stepper: &dyn Stepper, what: &'static str, local: Result<(), Error>) -> Result<(), Error> {
+    let failed = local.is_err();
+    if stepper.any(failed) && !failed {
+        return Err(Error::Simulation(SimulationError {
+            step: stepper.steps(),
+            phase: what,
+            cause: Cause::OtherRank { rank: None },
+        }));
+    }
+    local
 }

@@ -37,6 +37,9 @@ pub struct Unknowns {
     /// Per particle: free surface, with a given (Dirichlet) pressure.
     pub surface: Vec<bool>,
     pub surface_count: usize,
+    /// Rows of this rank's own particles, numbered first; the rows of copies of other
+    /// ranks' particles follow (all rows in one process).
+    pub owned_rows: usize,
     /// Scratch of the numbering: the first row of each block of particles.
     first_row_of_block: Vec<u32>,
 }
@@ -70,6 +73,15 @@ fn has_fluid_neighbour<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: u
         .any(|pair| particles.kind[pair.j as usize] == ParticleType::Fluid)
 }
 
+/// Which particles can be unknowns: pressure particles, or with hydrostatic walls only the
+/// fluid.
+fn takes_part(scheme: &Scheme, k: ParticleType) -> bool {
+    match scheme.walls {
+        Walls::Solved | Walls::Neumann => k.has_pressure(),
+        Walls::Hydrostatic => k == ParticleType::Fluid,
+    }
+}
+
 /// Surface or unknown, from the number density just computed, into `unknowns` (its buffers
 /// reused); `dirichlet` receives each surface particle's pressure (zero, or the half-spacing
 /// hydrostatic value).
@@ -81,11 +93,21 @@ pub fn classify<R: Real>(
     unknowns: &mut Unknowns,
     dirichlet: &mut Vec<R>,
 ) {
+    mark_surface(particles, pairs, c, scheme, unknowns, dirichlet);
+    number_unknowns(particles, scheme, unknowns, &[]);
+}
+
+/// The first half of [`classify`]: the surface flags, their count and pressures.
+pub fn mark_surface<R: Real>(
+    particles: &Particles<R>,
+    pairs: &Pairs<R>,
+    c: &Coefficients<R>,
+    scheme: &Scheme,
+    unknowns: &mut Unknowns,
+    dirichlet: &mut Vec<R>,
+) {
     let hydrostatic_walls = scheme.walls == Walls::Hydrostatic;
-    let takes_part = |k: ParticleType| match scheme.walls {
-        Walls::Solved | Walls::Neumann => k.has_pressure(),
-        Walls::Hydrostatic => k == ParticleType::Fluid,
-    };
+    let takes_part = |k: ParticleType| takes_part(scheme, k);
     let deviation2 = c.l0 * c.l0 * <R as Real>::from_f64(SURFACE_CENTROID_DEVIATION.powi(2));
     let half = <R as Real>::from_f64(0.5);
     let (ramp_start, ramp_end) = (
@@ -140,16 +162,36 @@ pub fn classify<R: Real>(
             *surface = true;
         });
     unknowns.surface_count = unknowns.surface.par_iter().filter(|&&s| s).count();
+}
+
+/// The second half of [`classify`]: numbers the unknowns in particle order, those of the
+/// particles `copies` marks (copies of other ranks' particles; none if empty) after all
+/// the others, so that a rank's own rows come first.
+pub fn number_unknowns<R: Real>(
+    particles: &Particles<R>,
+    scheme: &Scheme,
+    unknowns: &mut Unknowns,
+    copies: &[bool],
+) {
+    let n = particles.len();
     let Unknowns {
         row_of,
         particle_of_row,
         surface,
         first_row_of_block,
+        owned_rows,
         ..
     } = unknowns;
+    let is_row = |i: usize| takes_part(scheme, particles.kind[i]) && !surface[i];
+    let is_copy = |i: usize| copies.get(i).copied().unwrap_or(false);
     number_rows(first_row_of_block, row_of, particle_of_row, n, |i| {
-        takes_part(particles.kind[i]) && !surface[i]
+        is_row(i) && !is_copy(i)
     });
+    *owned_rows = particle_of_row.len();
+    for i in (0..n).filter(|&i| is_row(i) && is_copy(i)) {
+        row_of[i] = particle_of_row.len() as u32;
+        particle_of_row.push(i as u32);
+    }
 }
 
 /// Particles per block of the parallel numbering.

@@ -9,8 +9,8 @@ use std::marker::PhantomData;
 
 use mps_kernels::formats::visit_named;
 use mps_kernels::{
-    Backend, BuildOptions, Format, FormatError, FormatVisitor, Real, Setup, SolveError,
-    SolveOptions, SolveStats, SolverKind, SolverWorkspace, SparseMatrix, Stored,
+    Backend, BuildOptions, Distribution, Format, FormatError, FormatVisitor, Real, Setup,
+    SolveError, SolveOptions, SolveStats, SolverKind, SolverWorkspace, SparseMatrix, Stored,
 };
 use rayon::prelude::*;
 
@@ -48,8 +48,15 @@ pub trait PressureSolver<R: Real>: Send {
 
     /// Solves `A x = b` with the matrix last assembled, from the `x` given; `aggregates`
     /// groups the rows for the multigrid's first level (one id per row, see
-    /// [`mps_kernels::Multigrid::setup`]), the other solvers ignore it.
-    fn solve(&mut self, b: &[R], x: &mut [R], aggregates: &[u32]) -> Result<Solved, SolveError>;
+    /// [`mps_kernels::Multigrid::setup`]), the other solvers ignore it. `distribution` says
+    /// which rows are this process's ([`mps_kernels::WholeSystem`]: all of them).
+    fn solve(
+        &mut self,
+        b: &[R],
+        x: &mut [R],
+        aggregates: &[u32],
+        distribution: &dyn Distribution<R>,
+    ) -> Result<Solved, SolveError>;
 
     fn solver(&self) -> SolverKind;
 
@@ -89,7 +96,13 @@ where
         })
     }
 
-    fn solve(&mut self, b: &[R], x: &mut [R], aggregates: &[u32]) -> Result<Solved, SolveError> {
+    fn solve(
+        &mut self,
+        b: &[R],
+        x: &mut [R],
+        aggregates: &[u32],
+        distribution: &dyn Distribution<R>,
+    ) -> Result<Solved, SolveError> {
         let Some(matrix) = &self.matrix else {
             return Err(SolveError::DimensionMismatch {
                 rows: 0,
@@ -106,9 +119,15 @@ where
         let start = std::time::Instant::now();
         self.workspace.prepare(kind, setup, matrix)?;
         let setup_seconds = start.elapsed().as_secs_f64();
-        let stats = self
-            .workspace
-            .solve_prepared(kind, self.backend, matrix, b, x, options)?;
+        let stats = self.workspace.solve_prepared_distributed(
+            kind,
+            self.backend,
+            matrix,
+            b,
+            x,
+            distribution,
+            options,
+        )?;
         Ok(Solved {
             stats,
             setup_seconds,

@@ -93,12 +93,21 @@ impl<R: Real> LaplacianRows<R> {
     /// couplings; the set reached does not depend on the visiting order. Serial: one pass
     /// over the couplings, small beside the assembly that produced them.
     fn find_isolated(&mut self) {
+        let rows = &self.rows;
+        self.isolated.clear();
+        self.isolated.reserve_for(rows.len());
+        self.isolated
+            .extend((0..rows.len()).map(|r| rows.datum(r).touches_surface));
+        self.spread_reach();
+        self.isolated.iter_mut().for_each(|r| *r = !*r);
+    }
+
+    /// Marks every row with a path from a row already marked (in `isolated`, which holds
+    /// "reached" until the search ends).
+    fn spread_reach(&mut self) {
         let (rows, reached, queue) = (&self.rows, &mut self.isolated, &mut self.queue);
-        reached.clear();
-        reached.reserve_for(rows.len());
         queue.clear();
         queue.reserve_for(rows.len());
-        reached.extend((0..rows.len()).map(|r| rows.datum(r).touches_surface));
         queue.extend((0..rows.len() as u32).filter(|&r| reached[r as usize]));
         let mut head = 0;
         while let Some(&r) = queue.get(head) {
@@ -110,7 +119,19 @@ impl<R: Real> LaplacianRows<R> {
                 }
             }
         }
-        reached.iter_mut().for_each(|r| *r = !*r);
+    }
+
+    /// Over several ranks, the path to the surface may run through other ranks' rows:
+    /// `exchange` merges into the copies' rows whether their owners reached them and says
+    /// whether that reached a new row on any rank; the search goes on from those until it
+    /// reaches none anywhere. A copy's row holds a subset of its owner's couplings, so no
+    /// false path is found.
+    pub fn reach_across(&mut self, mut exchange: impl FnMut(&mut [bool]) -> bool) {
+        self.isolated.iter_mut().for_each(|r| *r = !*r);
+        while exchange(&mut self.isolated) {
+            self.spread_reach();
+        }
+        self.isolated.iter_mut().for_each(|r| *r = !*r);
     }
 
     /// Recomputes every row for the current positions, pairs and unknowns; `dirichlet` is

@@ -5,11 +5,17 @@
 //! above the tolerance, CG restarts from it (residual replacement); if that no longer helps,
 //! the working precision's floor has been reached and the solve says so instead of
 //! reporting a residual it does not have.
+//!
+//! Over several processes ([`solve_distributed_in`]) every vector operation runs over the
+//! own rows, every dot product is summed over the processes, and every decision is taken on
+//! those global values, so all processes iterate alike; the preconditioner acts on each
+//! process's rows alone (a block preconditioner), with the halo of its input zero.
 
 use crate::backend::Backend;
 use crate::formats::SparseMatrix;
 use crate::grow::Grow;
 use crate::real::{Real, Stored};
+use crate::solvers::distributed::{Distribution, WholeSystem};
 use crate::solvers::{Preconditioner, SolveError};
 use crate::vector;
 
@@ -46,16 +52,64 @@ pub struct SolveStats {
     pub residual_replacements: usize,
 }
 
-/// `r = b - A x`, returning `||r||`.
-fn true_residual<T, V, M>(backend: Backend, a: &M, b: &[V], x: &[V], r: &mut [V]) -> V
+/// The own rows of a distributed system, and its global sums.
+struct Rows<'a, V> {
+    owned: usize,
+    distribution: &'a dyn Distribution<V>,
+}
+
+impl<V: Real> Rows<'_, V> {
+    fn sum(&self, local: V) -> V {
+        if self.distribution.is_whole() {
+            local
+        } else {
+            V::from_f64(self.distribution.sum(local.as_f64()))
+        }
+    }
+
+    /// `x . y` over every process's own rows.
+    fn dot(&self, backend: Backend, x: &[V], y: &[V]) -> V {
+        let o = self.owned;
+        self.sum(vector::dot(backend, &x[..o], &y[..o]))
+    }
+
+    /// `r . z` with `z = M^-1 r` on this process's rows; the halo of `r` is zero.
+    fn precondition<P: Preconditioner<V> + ?Sized>(
+        &self,
+        backend: Backend,
+        preconditioner: &P,
+        r: &[V],
+        z: &mut [V],
+    ) -> V {
+        let rz = preconditioner.apply(backend, r, z);
+        if self.distribution.is_whole() {
+            rz
+        } else {
+            self.dot(backend, r, z)
+        }
+    }
+}
+
+/// `r = b - A x` (the halo of `x` refreshed first, that of `r` left zero), returning `||r||`.
+fn true_residual<T, V, M>(
+    backend: Backend,
+    rows: &Rows<'_, V>,
+    a: &M,
+    b: &[V],
+    x: &mut [V],
+    r: &mut [V],
+) -> V
 where
     T: Stored<V>,
     V: Real,
     M: SparseMatrix<T>,
 {
+    let o = rows.owned;
+    rows.distribution.refresh_halo(x);
     a.spmv(backend, x, r);
-    vector::xpay(backend, b, -V::one(), r);
-    vector::norm2(backend, r)
+    vector::xpay(backend, &b[..o], -V::one(), &mut r[..o]);
+    r[o..].fill(V::zero());
+    rows.dot(backend, r, r).sqrt()
 }
 
 /// The four CG vectors, kept between solves so that a time loop allocates them once.
@@ -111,6 +165,38 @@ where
     M: SparseMatrix<T>,
     P: Preconditioner<V> + ?Sized,
 {
+    solve_distributed_in(
+        vectors,
+        backend,
+        a,
+        b,
+        x,
+        preconditioner,
+        &WholeSystem,
+        options,
+    )
+}
+
+/// [`solve_in`] for the rows of this process under `distribution`: `b`, `x` and the matrix
+/// hold the own rows first, then the halo rows; on return `x` holds the solution on the own
+/// rows and its halo refreshed. Every process calls it together.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_distributed_in<T, V, M, P>(
+    vectors: &mut CgVectors<V>,
+    backend: Backend,
+    a: &M,
+    b: &[V],
+    x: &mut [V],
+    preconditioner: &P,
+    distribution: &dyn Distribution<V>,
+    options: &SolveOptions,
+) -> Result<SolveStats, SolveError>
+where
+    T: Stored<V>,
+    V: Real,
+    M: SparseMatrix<T>,
+    P: Preconditioner<V> + ?Sized,
+{
     let n = a.rows();
     if b.len() != n || x.len() != n {
         return Err(SolveError::DimensionMismatch {
@@ -125,15 +211,20 @@ where
             preconditioner: rows,
         });
     }
+    let rows = Rows {
+        owned: distribution.owned_rows(n).min(n),
+        distribution,
+    };
+    let o = rows.owned;
     let mut stats = SolveStats::default();
-    let b_norm = vector::norm2(backend, b).as_f64();
+    let b_norm = rows.dot(backend, b, b).sqrt().as_f64();
     if !b_norm.is_finite() {
         return Err(SolveError::NonFinite {
             iteration: 0,
             quantity: "the right-hand side b",
         });
     }
-    if !vector::dot(backend, x, x).is_finite() {
+    if !rows.dot(backend, x, x).is_finite() {
         return Err(SolveError::NonFinite {
             iteration: 0,
             quantity: "the initial guess x",
@@ -154,7 +245,7 @@ where
     z.grow_to(if identity { 0 } else { n }, V::zero());
     let (r, q, z, p) = (&mut r[..n], &mut q[..n], &mut z[..], &mut p[..n]);
 
-    let mut rel = true_residual(backend, a, b, x, r).as_f64() / b_norm;
+    let mut rel = true_residual(backend, &rows, a, b, x, r).as_f64() / b_norm;
     let mut best_true = rel;
     let mut best = rel;
     let mut best_iteration = 0;
@@ -165,13 +256,14 @@ where
         stats.relative_residual = rel;
         return Ok(stats);
     }
-    let mut rz = restart(backend, preconditioner, r, z, identity);
+    let mut rz = restart(backend, &rows, preconditioner, r, z, identity);
     p.copy_from_slice(if identity { r } else { z });
 
     for iteration in 1..=options.max_iterations {
         stats.iterations = iteration;
+        distribution.refresh_halo(p);
         a.spmv(backend, p, q);
-        let curvature = vector::dot(backend, p, q);
+        let curvature = rows.dot(backend, p, q);
         if !curvature.is_finite() {
             return Err(SolveError::NonFinite {
                 iteration,
@@ -185,7 +277,14 @@ where
             });
         }
         let alpha = rz / curvature;
-        let rr = vector::cg_update(backend, alpha, p, q, x, r);
+        let rr = rows.sum(vector::cg_update(
+            backend,
+            alpha,
+            &p[..o],
+            &q[..o],
+            &mut x[..o],
+            &mut r[..o],
+        ));
         rel = rr.sqrt().as_f64() / b_norm;
         if !rel.is_finite() {
             return Err(SolveError::NonFinite {
@@ -198,7 +297,7 @@ where
         }
 
         if rel <= options.tolerance {
-            let true_rel = true_residual(backend, a, b, x, r).as_f64() / b_norm;
+            let true_rel = true_residual(backend, &rows, a, b, x, r).as_f64() / b_norm;
             if true_rel <= options.tolerance {
                 stats.relative_residual = true_rel;
                 return Ok(stats);
@@ -211,7 +310,7 @@ where
             best = true_rel;
             best_iteration = iteration;
             stats.residual_replacements += 1;
-            rz = restart(backend, preconditioner, r, z, identity);
+            rz = restart(backend, &rows, preconditioner, r, z, identity);
             p.copy_from_slice(if identity { r } else { z });
             continue;
         }
@@ -227,16 +326,17 @@ where
         let rz_new = if identity {
             rr
         } else {
-            preconditioner.apply(backend, r, z)
+            rows.precondition(backend, preconditioner, r, z)
         };
         // Flexible: A-orthogonalise z against the last direction (q = A p).
         let beta = if flexible {
-            -vector::dot(backend, z, q) / curvature
+            -rows.dot(backend, z, q) / curvature
         } else {
             rz_new / rz
         };
         rz = rz_new;
-        vector::xpay(backend, if identity { r } else { z }, beta, p);
+        let direction = if identity { &r[..o] } else { &z[..o] };
+        vector::xpay(backend, direction, beta, &mut p[..o]);
     }
     Err(SolveError::NotConverged {
         iterations: options.max_iterations,
@@ -248,15 +348,16 @@ where
 /// `r . z` for a fresh residual, with `z = M^-1 r` unless the preconditioner is the identity.
 fn restart<V: Real, P: Preconditioner<V> + ?Sized>(
     backend: Backend,
+    rows: &Rows<'_, V>,
     preconditioner: &P,
     r: &[V],
     z: &mut [V],
     identity: bool,
 ) -> V {
     if identity {
-        vector::dot(backend, r, r)
+        rows.dot(backend, r, r)
     } else {
-        preconditioner.apply(backend, r, z)
+        rows.precondition(backend, preconditioner, r, z)
     }
 }
 

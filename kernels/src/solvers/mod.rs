@@ -1,13 +1,15 @@
 //! Krylov solvers for the pressure Poisson system.
 
 mod cg;
+pub mod distributed;
 mod error;
 pub mod multigrid;
 mod preconditioner;
 mod sgs;
 mod workspace;
 
-pub use cg::{solve, solve_in, CgVectors, SolveOptions, SolveStats};
+pub use cg::{solve, solve_distributed_in, solve_in, CgVectors, SolveOptions, SolveStats};
+pub use distributed::{Distribution, WholeSystem};
 pub use error::{SetupError, SolveError};
 pub use multigrid::{Cycle, Multigrid, MultigridOptions, NO_AGGREGATE};
 pub use preconditioner::{Identity, Jacobi, Preconditioner};

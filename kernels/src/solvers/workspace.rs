@@ -24,7 +24,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::cg::{solve_in, CgVectors};
+use super::cg::{solve_distributed_in, CgVectors};
+use super::distributed::{Distribution, WholeSystem};
 use super::multigrid::{Multigrid, MultigridOptions};
 use super::sgs::SymmetricGaussSeidel;
 use super::{
@@ -134,6 +135,23 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
         x: &mut [V],
         options: &SolveOptions,
     ) -> Result<SolveStats, SolveError> {
+        self.solve_prepared_distributed(kind, backend, a, b, x, &WholeSystem, options)
+    }
+
+    /// [`Self::solve_prepared`] for this process's rows of a distributed system (see
+    /// [`solve_distributed_in`]): the preconditioner, set up on the local matrix, acts on
+    /// each process's rows alone.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_prepared_distributed<T: Stored<V>, M: SparseMatrix<T>>(
+        &mut self,
+        kind: SolverKind,
+        backend: Backend,
+        a: &M,
+        b: &[V],
+        x: &mut [V],
+        distribution: &dyn Distribution<V>,
+        options: &SolveOptions,
+    ) -> Result<SolveStats, SolveError> {
         // One CG loop per matrix type, whichever the preconditioner: it is applied once an
         // iteration, so a dynamic call costs nothing measurable and saves code.
         let preconditioner: &dyn Preconditioner<V> = match kind {
@@ -142,7 +160,16 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
             SolverKind::SgsPcg => &self.sgs,
             SolverKind::Mgcg => &self.multigrid,
         };
-        solve_in(&mut self.vectors, backend, a, b, x, preconditioner, options)
+        solve_distributed_in(
+            &mut self.vectors,
+            backend,
+            a,
+            b,
+            x,
+            preconditioner,
+            distribution,
+            options,
+        )
     }
 
     pub fn multigrid(&self) -> &Multigrid<H> {

@@ -1,0 +1,445 @@
+//! Domain decomposition for runs over several processes (MPI ranks): each rank owns the
+//! particles of one slab of the domain ([`slabs`]) and holds copies of the other ranks'
+//! particles within a halo width of its slab, so that every stage computes its own
+//! particles exactly as one process would. The stages run unchanged over own particles and
+//! copies; between stages the copies are overwritten with their owners' values
+//! ([`Decomposition::refresh_particles`], [`Decomposition::refresh`]), and whenever the
+//! neighbour list expires on any rank, every rank rebalances its slab by particle count,
+//! hands the particles that left it to their new owners and fetches its copies anew
+//! ([`Decomposition::redistribute`]). Messages name particles by id, so reorders on either
+//! side never mismatch them. The collectives themselves sit behind [`Transport`] (MPI in
+//! `mpi.rs`, feature `mpi`).
+
+#[cfg(feature = "mpi")]
+pub mod mpi;
+pub mod slabs;
+pub mod transport;
+
+use std::collections::HashMap;
+
+use bytemuck::Pod;
+use mps_kernels::{Distribution, Real};
+
+pub use slabs::Slabs;
+pub use transport::{Traffic, Transport};
+
+use crate::particles::{ParticleType, Particles};
+use crate::scene::Aabb;
+use crate::stages::boundary::NO_ROW;
+
+/// The decomposition of one rank.
+pub struct Decomposition {
+    transport: Box<dyn Transport>,
+    slabs: Slabs,
+    /// Copies are fetched within this distance of the slab (the list radius plus its skin).
+    width: f64,
+    /// Per local particle: a copy of another rank's particle.
+    copy: Vec<bool>,
+    /// Per rank: the ids of own particles it holds copies of.
+    send_ids: Vec<Vec<u32>>,
+    /// The same as local indices, after the last reorder.
+    send: Vec<Vec<u32>>,
+    /// Local index of each copy's id.
+    index_of: HashMap<u32, u32>,
+    /// Columns' particle counts of the last rebalance, for the imbalance report.
+    counts: Vec<f64>,
+}
+
+/// Bytes of one particle's record.
+fn record_len<R: Real>(history: bool) -> usize {
+    4 + 1 + (8 + if history { 2 } else { 0 }) * std::mem::size_of::<R>()
+}
+
+fn push_record<R: Real>(out: &mut Vec<u8>, p: &Particles<R>, i: usize) {
+    out.extend_from_slice(&p.id[i].to_le_bytes());
+    out.push(p.kind[i] as u8);
+    out.extend_from_slice(bytemuck::bytes_of(&p.position[i]));
+    out.extend_from_slice(bytemuck::bytes_of(&p.velocity[i]));
+    out.extend_from_slice(bytemuck::bytes_of(&p.pressure[i]));
+    out.extend_from_slice(bytemuck::bytes_of(&p.number_density[i]));
+    if !p.history.is_empty() {
+        out.extend_from_slice(bytemuck::bytes_of(&p.history[i]));
+    }
+}
+
+fn kind_of(byte: u8) -> ParticleType {
+    match byte {
+        0 => ParticleType::Fluid,
+        1 => ParticleType::Wall,
+        2 => ParticleType::Dummy,
+        _ => ParticleType::Ghost,
+    }
+}
+
+/// Reads records from `bytes`; `write(id, kind, position, velocity, pressure, n, history)`.
+fn read_records<R: Real>(
+    bytes: &[u8],
+    history: bool,
+    mut write: impl FnMut(u32, ParticleType, [R; 3], [R; 3], R, R, Option<[R; 2]>),
+) {
+    let s = std::mem::size_of::<R>();
+    for rec in bytes.chunks_exact(record_len::<R>(history)) {
+        let id = u32::from_le_bytes(rec[0..4].try_into().expect("4 bytes"));
+        let kind = kind_of(rec[4]);
+        let at = |k: usize| 5 + k * s;
+        let pos: [R; 3] = bytemuck::pod_read_unaligned(&rec[at(0)..at(3)]);
+        let vel: [R; 3] = bytemuck::pod_read_unaligned(&rec[at(3)..at(6)]);
+        let p: R = bytemuck::pod_read_unaligned(&rec[at(6)..at(7)]);
+        let n: R = bytemuck::pod_read_unaligned(&rec[at(7)..at(8)]);
+        let h = history.then(|| bytemuck::pod_read_unaligned(&rec[at(8)..at(10)]));
+        write(id, kind, pos, vel, p, n, h);
+    }
+}
+
+fn append<R: Real>(
+    p: &mut Particles<R>,
+    id: u32,
+    kind: ParticleType,
+    pos: [R; 3],
+    vel: [R; 3],
+    pressure: R,
+    n: R,
+    h: Option<[R; 2]>,
+) {
+    p.id.push(id);
+    p.kind.push(kind);
+    p.position.push(pos);
+    p.velocity.push(vel);
+    p.pressure.push(pressure);
+    p.number_density.push(n);
+    if let Some(h) = h {
+        p.history.push(h);
+    }
+}
+
+/// Keeps the particles `keep` accepts, in order.
+fn retain<R: Real>(p: &mut Particles<R>, keep: impl Fn(usize) -> bool) {
+    let order: Vec<u32> = (0..p.len() as u32).filter(|&i| keep(i as usize)).collect();
+    p.reorder(&order, &mut Particles::default());
+}
+
+impl Decomposition {
+    /// Slabs along the domain's longest axis, of columns `column` wide (the neighbour
+    /// grid's cells), with copies within `width` of each slab.
+    /// Fails if there are more ranks than columns to give them.
+    pub fn new(
+        transport: Box<dyn Transport>,
+        domain: &Aabb,
+        column: f64,
+        width: f64,
+    ) -> Result<Self, String> {
+        let extent = |k: usize| domain.max[k] - domain.min[k];
+        let axis = (0..3)
+            .max_by(|&a, &b| extent(a).total_cmp(&extent(b)))
+            .unwrap_or(0);
+        let columns = ((extent(axis) / column).ceil() as usize).max(1);
+        let size = transport.size();
+        if size > columns {
+            return Err(format!(
+                "{size} ranks, but the domain splits into only {columns} slabs along its \
+                 longest axis ({:.3} m in cells of {column:.4} m): use at most {columns} ranks",
+                extent(axis)
+            ));
+        }
+        Ok(Decomposition {
+            transport,
+            slabs: Slabs::new(axis, domain.min[axis], column, columns),
+            width,
+            copy: Vec::new(),
+            send_ids: vec![Vec::new(); size],
+            send: vec![Vec::new(); size],
+            index_of: HashMap::new(),
+            counts: Vec::new(),
+        })
+    }
+
+    pub fn transport(&self) -> &dyn Transport {
+        self.transport.as_ref()
+    }
+
+    pub fn rank(&self) -> usize {
+        self.transport.rank()
+    }
+
+    pub fn size(&self) -> usize {
+        self.transport.size()
+    }
+
+    pub fn slabs(&self) -> &Slabs {
+        &self.slabs
+    }
+
+    /// Per local particle: whether it is a copy of another rank's.
+    pub fn copies(&self) -> &[bool] {
+        &self.copy
+    }
+
+    /// Own particles among the local ones.
+    pub fn owned(&self) -> usize {
+        self.copy.iter().filter(|&&c| !c).count()
+    }
+
+    /// The largest rank's particles over the mean, at the last rebalance.
+    pub fn imbalance(&self) -> f64 {
+        self.slabs.imbalance(&self.counts)
+    }
+
+    fn coordinate<R: Real>(&self, p: &[R; 3]) -> f64 {
+        p[self.slabs.axis].as_f64()
+    }
+
+    /// The particle count of each column over every rank (copies left out).
+    fn column_counts<R: Real>(&self, p: &Particles<R>, global: bool) -> Vec<f64> {
+        let mut counts = vec![0.0; self.slabs.columns()];
+        for i in 0..p.len() {
+            if !self.copy.get(i).copied().unwrap_or(false) && p.kind[i] != ParticleType::Ghost {
+                counts[self.slabs.column_of(self.coordinate(&p.position[i]))] += 1.0;
+            }
+        }
+        if global {
+            self.transport.sum(&mut counts);
+        }
+        counts
+    }
+
+    /// The first split, when every rank holds the whole scene: each keeps its slab's
+    /// particles (all ranks cut alike from the same counts) and fetches its copies.
+    pub fn start<R: Real>(&mut self, particles: &mut Particles<R>) {
+        self.copy.clear();
+        self.counts = self.column_counts(particles, false);
+        self.slabs.balance(&self.counts, self.size());
+        let me = self.rank();
+        let owner: Vec<usize> = (0..particles.len())
+            .map(|i| self.slabs.owner(self.coordinate(&particles.position[i])))
+            .collect();
+        retain(particles, |i| owner[i] == me);
+        self.fetch_copies(particles);
+    }
+
+    /// Drops the copies, rebalances the slabs, hands the own particles outside this
+    /// rank's slab to their owners and fetches the copies anew. The own particles come
+    /// first, then those received (in rank order), then the copies.
+    pub fn redistribute<R: Real>(&mut self, particles: &mut Particles<R>) {
+        let copy = std::mem::take(&mut self.copy);
+        retain(particles, |i| !copy[i]);
+        self.counts = self.column_counts(particles, true);
+        self.slabs.balance(&self.counts, self.size());
+        let me = self.rank();
+        let history = !particles.history.is_empty();
+        let mut outgoing = vec![Vec::new(); self.size()];
+        let mut stay = Vec::with_capacity(particles.len());
+        for i in 0..particles.len() {
+            let to = self.slabs.owner(self.coordinate(&particles.position[i]));
+            if to == me {
+                stay.push(i as u32);
+            } else {
+                push_record(&mut outgoing[to], particles, i);
+            }
+        }
+        particles.reorder(&stay, &mut Particles::default());
+        for bytes in self.transport.exchange(outgoing) {
+            read_records::<R>(&bytes, history, |id, k, x, u, p, n, h| {
+                append(particles, id, k, x, u, p, n, h)
+            });
+        }
+        self.fetch_copies(particles);
+    }
+
+    /// Appends copies of every particle of the other ranks within `width` of this slab.
+    fn fetch_copies<R: Real>(&mut self, particles: &mut Particles<R>) {
+        let (me, size) = (self.rank(), self.size());
+        let history = !particles.history.is_empty();
+        let owned = particles.len();
+        let mut outgoing = vec![Vec::new(); size];
+        for (q, ids) in self.send_ids.iter_mut().enumerate() {
+            ids.clear();
+            if q == me {
+                continue;
+            }
+            let (lo, hi) = self.slabs.bounds(q);
+            let (lo, hi) = (lo - self.width, hi + self.width);
+            for i in 0..owned {
+                let x = particles.position[i][self.slabs.axis].as_f64();
+                if x >= lo && x < hi {
+                    ids.push(particles.id[i]);
+                    push_record(&mut outgoing[q], particles, i);
+                }
+            }
+        }
+        for bytes in self.transport.exchange(outgoing) {
+            read_records::<R>(&bytes, history, |id, k, x, u, p, n, h| {
+                append(particles, id, k, x, u, p, n, h)
+            });
+        }
+        self.index_of.clear();
+        self.index_of
+            .extend((owned..particles.len()).map(|k| (particles.id[k], k as u32)));
+        self.bind(particles);
+    }
+
+    /// Finds the own particles to send and the copies by id after the particles were
+    /// reordered (or some dropped as ghosts); the copy flags follow the reorder.
+    pub fn bind<R: Real>(&mut self, particles: &Particles<R>) {
+        let copies: std::collections::HashSet<u32> = self.index_of.keys().copied().collect();
+        let mut own = HashMap::with_capacity(particles.len());
+        self.index_of.clear();
+        for (i, &id) in particles.id.iter().enumerate() {
+            if copies.contains(&id) {
+                self.index_of.insert(id, i as u32);
+            } else {
+                own.insert(id, i as u32);
+            }
+        }
+        self.copy.clear();
+        self.copy
+            .extend(particles.id.iter().map(|id| self.index_of.contains_key(id)));
+        for (list, ids) in self.send.iter_mut().zip(&self.send_ids) {
+            list.clear();
+            list.extend(ids.iter().filter_map(|id| own.get(id).copied()));
+        }
+    }
+
+    /// This rank's own particles (the copies left out), in their order.
+    pub fn own<R: Real>(&self, particles: &Particles<R>) -> Particles<R> {
+        let mut own = particles.clone();
+        retain(&mut own, |i| !self.copy[i]);
+        own
+    }
+
+    /// Every rank's own particles on rank 0, ordered by id (`None` on the other ranks).
+    pub fn gather<R: Real>(&self, particles: &Particles<R>) -> Option<Particles<R>> {
+        let history = !particles.history.is_empty();
+        let mut bytes = Vec::new();
+        for i in (0..particles.len()).filter(|&i| !self.copy[i]) {
+            push_record(&mut bytes, particles, i);
+        }
+        let parts = self.transport.gather(bytes)?;
+        let mut all = Particles::default();
+        for part in parts {
+            read_records::<R>(&part, history, |id, k, x, u, p, n, h| {
+                append(&mut all, id, k, x, u, p, n, h)
+            });
+        }
+        let mut order: Vec<u32> = (0..all.len() as u32).collect();
+        order.sort_by_key(|&i| all.id[i as usize]);
+        all.reorder(&order, &mut Particles::default());
+        Some(all)
+    }
+
+    /// Overwrites every copy with its owner's particle.
+    pub fn refresh_particles<R: Real>(&self, particles: &mut Particles<R>) {
+        let history = !particles.history.is_empty();
+        let outgoing = self
+            .send
+            .iter()
+            .map(|list| {
+                let mut bytes = Vec::with_capacity(list.len() * record_len::<R>(history));
+                for &i in list {
+                    push_record(&mut bytes, particles, i as usize);
+                }
+                bytes
+            })
+            .collect();
+        for bytes in self.transport.exchange(outgoing) {
+            read_records::<R>(&bytes, history, |id, kind, x, u, p, n, h| {
+                if let Some(&k) = self.index_of.get(&id) {
+                    let k = k as usize;
+                    particles.kind[k] = kind;
+                    particles.position[k] = x;
+                    particles.velocity[k] = u;
+                    particles.pressure[k] = p;
+                    particles.number_density[k] = n;
+                    if let Some(h) = h {
+                        particles.history[k] = h;
+                    }
+                }
+            });
+        }
+    }
+
+    /// Overwrites every copy's entry of the per-particle `values` with its owner's;
+    /// `ids` are the local particles' ids.
+    pub fn refresh<T: Pod>(&self, ids: &[u32], values: &mut [T]) {
+        let incoming = self.send_values(ids, |i| Some(values[i]));
+        self.receive_values(&incoming, |k, v| values[k] = v);
+    }
+
+    /// For the copies that are unknowns (`row_of`), their entry of the per-row `values` from
+    /// the owner, merged by `merge(local, owner's)`.
+    pub fn refresh_rows<T: Pod>(
+        &self,
+        ids: &[u32],
+        row_of: &[u32],
+        values: &mut [T],
+        merge: impl Fn(&mut T, T),
+    ) {
+        let row = |i: usize| (row_of[i] != NO_ROW).then_some(row_of[i] as usize);
+        let incoming = self.send_values(ids, |i| row(i).map(|r| values[r]));
+        self.receive_values(&incoming, |k, v| {
+            if let Some(r) = row(k) {
+                merge(&mut values[r], v)
+            }
+        });
+    }
+
+    /// Sends `(id, value)` of every own particle each rank copies (those `get` gives a
+    /// value for) and returns what the others sent.
+    pub fn send_values<T: Pod>(
+        &self,
+        ids: &[u32],
+        get: impl Fn(usize) -> Option<T>,
+    ) -> Vec<Vec<u8>> {
+        let size = std::mem::size_of::<T>();
+        let outgoing = self
+            .send
+            .iter()
+            .map(|list| {
+                let mut bytes = Vec::with_capacity(list.len() * (4 + size));
+                for &i in list {
+                    if let Some(v) = get(i as usize) {
+                        bytes.extend_from_slice(&ids[i as usize].to_le_bytes());
+                        bytes.extend_from_slice(bytemuck::bytes_of(&v));
+                    }
+                }
+                bytes
+            })
+            .collect();
+        self.transport.exchange(outgoing)
+    }
+
+    pub fn receive_values<T: Pod>(&self, incoming: &[Vec<u8>], mut put: impl FnMut(usize, T)) {
+        let size = std::mem::size_of::<T>();
+        for bytes in incoming {
+            for rec in bytes.chunks_exact(4 + size) {
+                let id = u32::from_le_bytes(rec[0..4].try_into().expect("4 bytes"));
+                if let Some(&k) = self.index_of.get(&id) {
+                    put(k as usize, bytemuck::pod_read_unaligned(&rec[4..]));
+                }
+            }
+        }
+    }
+}
+
+/// The solver's view of the decomposition: the own rows come first (see
+/// `boundary::classify`), the copies' rows after them.
+pub struct RowDistribution<'a> {
+    pub decomposition: &'a Decomposition,
+    pub ids: &'a [u32],
+    pub row_of: &'a [u32],
+    pub owned_rows: usize,
+}
+
+impl<R: Real> Distribution<R> for RowDistribution<'_> {
+    fn owned_rows(&self, _rows: usize) -> usize {
+        self.owned_rows
+    }
+
+    fn sum(&self, local: f64) -> f64 {
+        transport::sum(self.decomposition.transport(), local)
+    }
+
+    fn refresh_halo(&self, v: &mut [R]) {
+        self.decomposition
+            .refresh_rows(self.ids, self.row_of, v, |local, owner| *local = owner);
+    }
+}

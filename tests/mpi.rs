@@ -1,0 +1,204 @@
+//! `mpirun -n R mps run` (feature `mpi`) against one process: after 50 steps at
+//! l0 = 0.075 with the solver tolerance at 1e-12, every fluid particle of R = 1, 2 and 3
+//! ranks is within 1e-8 l0 of the one-process run, under both schemes, with the same
+//! particles, fluid and ghosts; the frames are one `.vtu` piece per rank joined by a
+//! `.pvtu`. Bad runs end on every rank with a clear error instead of a hang. Needs `mpirun`
+//! (MPICH's, or any MPI-3.1 one) on PATH; ranks are oversubscribed on small machines.
+#![cfg(feature = "mpi")]
+
+mod common;
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::mps;
+
+const L0: f64 = 0.075;
+/// Positions of the distributed run against one process, in l0 (the target).
+const POSITION_TOLERANCE: f64 = 1e-8;
+
+/// `mpirun -n ranks mps args...`, killed after two minutes so that a hang fails the test.
+fn mpirun(ranks: usize, args: &[&str], dir: &Path) -> Output {
+    let binary = env!("CARGO_BIN_EXE_mps");
+    Command::new("timeout")
+        .args(["120", "mpirun", "-n", &ranks.to_string(), binary])
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("mpirun (and timeout) must be on PATH for the mpi tests")
+}
+
+/// `(kind, position, pressure)` by id from a particles CSV.
+fn particles(path: &Path) -> HashMap<u32, (String, [f64; 3], f64)> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            let num = |k: usize| f[k].parse::<f64>().unwrap();
+            (
+                f[0].parse().unwrap(),
+                (f[1].to_string(), [num(2), num(3), num(4)], num(8)),
+            )
+        })
+        .collect()
+}
+
+fn summary(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+const RUN: [&str; 9] = [
+    "run",
+    "--l0",
+    "0.075",
+    "--steps",
+    "50",
+    "--tol",
+    "1e-12",
+    "--particles-csv",
+    "--threads",
+];
+
+fn run_args<'a>(scheme: &'a str, out: &'a str) -> Vec<&'a str> {
+    let mut args = RUN.to_vec();
+    args.extend([
+        "1",
+        "--output-every",
+        "50",
+        "--scheme",
+        scheme,
+        "--output",
+        out,
+    ]);
+    args
+}
+
+fn equals_one_process(scheme: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let one = mps()
+        .args(run_args(scheme, "one"))
+        .args(["--summary", "one.json"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    let reference = particles(&dir.path().join("one/particles_000050.csv"));
+    let reference_summary = summary(&dir.path().join("one.json"));
+    for ranks in [1, 2, 3] {
+        let out = format!("r{ranks}");
+        let json = format!("r{ranks}.json");
+        let mut args = run_args(scheme, &out);
+        args.extend(["--summary", &json]);
+        let run = mpirun(ranks, &args, dir.path());
+        assert!(
+            run.status.success(),
+            "{scheme}, {ranks} ranks: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let got = particles(&dir.path().join(&out).join("particles_000050.csv"));
+        assert_eq!(got.len(), reference.len(), "{scheme}, {ranks} ranks");
+        let mut worst: f64 = 0.0;
+        for (id, (kind, x, _)) in &reference {
+            let (other_kind, y, _) = &got[id];
+            assert_eq!(kind, other_kind, "particle {id}");
+            if kind == "fluid" {
+                for k in 0..3 {
+                    worst = worst.max((x[k] - y[k]).abs() / L0);
+                }
+            }
+        }
+        assert!(
+            worst <= POSITION_TOLERANCE,
+            "{scheme}, {ranks} ranks: a fluid particle is {worst:e} l0 off the one-process run"
+        );
+        let s = summary(&dir.path().join(&json));
+        for key in ["ghosts", "fluid_particles", "particles", "steps"] {
+            assert_eq!(s[key], reference_summary[key], "{scheme}, {ranks} ranks: {key}");
+        }
+        if ranks > 1 {
+            let frame = dir.path().join(&out).join("particles_000050.pvtu");
+            let pvtu = std::fs::read_to_string(&frame).unwrap();
+            for r in 0..ranks {
+                let piece = format!("particles_000050_{r}.vtu");
+                assert!(pvtu.contains(&piece), "{pvtu}");
+                assert!(dir.path().join(&out).join(&piece).exists());
+            }
+            let pvd = std::fs::read_to_string(dir.path().join(&out).join("particles.pvd")).unwrap();
+            assert!(pvd.contains("particles_000050.pvtu"), "{pvd}");
+        }
+    }
+}
+
+#[test]
+fn textbook_ranks_equal_one_process() {
+    equals_one_process("textbook");
+}
+
+#[test]
+fn improved_ranks_equal_one_process() {
+    equals_one_process("improved");
+}
+
+/// The over-relaxed source of tests/cli.rs diverges at step 13: under three ranks the
+/// divergence check (on the global speed) stops every rank with the same error.
+#[test]
+fn a_diverging_run_stops_every_rank() {
+    let dir = tempfile::tempdir().unwrap();
+    let builtin = mps().args(["scene", "dam-break-3d"]).output().unwrap();
+    let text = String::from_utf8(builtin.stdout).unwrap();
+    let scene = dir.path().join("over-relaxed.toml");
+    std::fs::write(
+        &scene,
+        text.replace("\nrelaxation = 0.2\n", "\nrelaxation = 20.0\n"),
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let run = mpirun(
+        3,
+        &[
+            "run",
+            "--particles",
+            "2680",
+            "--scene",
+            scene,
+            "--steps",
+            "150",
+            "--no-output",
+            "--summary",
+            "s.json",
+        ],
+        dir.path(),
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_ne!(run.status.code(), Some(124), "the ranks hung: {stderr}");
+    assert!(!run.status.success());
+    assert!(stderr.contains("divergence check"), "{stderr}");
+    assert_eq!(summary(&dir.path().join("s.json"))["status"], "failed");
+}
+
+/// More ranks than slabs: every rank stops at once with an error that says how many fit.
+#[test]
+fn more_ranks_than_slabs_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    // A wide skin makes wide cells: the domain splits into 9 slabs.
+    let run = mpirun(
+        10,
+        &[
+            "run",
+            "--l0",
+            "0.075",
+            "--skin",
+            "4",
+            "--steps",
+            "1",
+            "--no-output",
+        ],
+        dir.path(),
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_ne!(run.status.code(), Some(124), "the ranks hung: {stderr}");
+    assert!(!run.status.success());
+    assert!(stderr.contains("use at most 9 ranks"), "{stderr}");
+}
