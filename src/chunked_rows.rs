@@ -144,6 +144,10 @@ where
         &self.blocks[i / ROWS_PER_BLOCK].data[i % ROWS_PER_BLOCK]
     }
 
+    pub fn datum_mut(&mut self, i: usize) -> &mut X {
+        &mut self.blocks[i / ROWS_PER_BLOCK].data[i % ROWS_PER_BLOCK]
+    }
+
     /// Entries in all rows.
     pub fn entries(&self) -> usize {
         self.used().iter().map(|b| b.entries.len()).sum()

@@ -393,6 +393,9 @@ impl<R: Real> Simulation<R> {
             if let Some(d) = &set.decomposition {
                 let (ids, row_of) = (&particles.id, &work.unknowns.row_of);
                 rows.reach_across(|reached| share_reach(d, ids, row_of, reached));
+                let mut diagonal: Vec<R> = (0..rows.len()).map(|r| rows.diagonal(r)).collect();
+                d.refresh_rows(ids, row_of, &mut diagonal, |local, owner| *local = owner);
+                rows.adopt_diagonals(work.unknowns.owned_rows..rows.len(), &diagonal);
             }
             let size = solver.assemble(rows);
             if scheme.source == Source::ErrorCompensating {

@@ -83,7 +83,11 @@ fn equals_one_process(scheme: &str) {
         .current_dir(dir.path())
         .output()
         .unwrap();
-    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
     let reference = particles(&dir.path().join("one/particles_000050.csv"));
     let reference_summary = summary(&dir.path().join("one.json"));
     for ranks in [1, 2, 3] {
@@ -115,7 +119,10 @@ fn equals_one_process(scheme: &str) {
         );
         let s = summary(&dir.path().join(&json));
         for key in ["ghosts", "fluid_particles", "particles", "steps"] {
-            assert_eq!(s[key], reference_summary[key], "{scheme}, {ranks} ranks: {key}");
+            assert_eq!(
+                s[key], reference_summary[key],
+                "{scheme}, {ranks} ranks: {key}"
+            );
         }
         if ranks > 1 {
             let frame = dir.path().join(&out).join("particles_000050.pvtu");

@@ -71,45 +71,61 @@ fn kind_of(byte: u8) -> ParticleType {
     }
 }
 
-/// Reads records from `bytes`; `write(id, kind, position, velocity, pressure, n, history)`.
-fn read_records<R: Real>(
-    bytes: &[u8],
-    history: bool,
-    mut write: impl FnMut(u32, ParticleType, [R; 3], [R; 3], R, R, Option<[R; 2]>),
-) {
-    let s = std::mem::size_of::<R>();
-    for rec in bytes.chunks_exact(record_len::<R>(history)) {
-        let id = u32::from_le_bytes(rec[0..4].try_into().expect("4 bytes"));
-        let kind = kind_of(rec[4]);
-        let at = |k: usize| 5 + k * s;
-        let pos: [R; 3] = bytemuck::pod_read_unaligned(&rec[at(0)..at(3)]);
-        let vel: [R; 3] = bytemuck::pod_read_unaligned(&rec[at(3)..at(6)]);
-        let p: R = bytemuck::pod_read_unaligned(&rec[at(6)..at(7)]);
-        let n: R = bytemuck::pod_read_unaligned(&rec[at(7)..at(8)]);
-        let h = history.then(|| bytemuck::pod_read_unaligned(&rec[at(8)..at(10)]));
-        write(id, kind, pos, vel, p, n, h);
+/// One particle as it travels between ranks.
+struct Record<R> {
+    id: u32,
+    kind: ParticleType,
+    position: [R; 3],
+    velocity: [R; 3],
+    pressure: R,
+    number_density: R,
+    history: Option<[R; 2]>,
+}
+
+impl<R: Real> Record<R> {
+    /// Appends this particle to `p`.
+    fn append_to(&self, p: &mut Particles<R>) {
+        p.id.push(self.id);
+        p.kind.push(self.kind);
+        p.position.push(self.position);
+        p.velocity.push(self.velocity);
+        p.pressure.push(self.pressure);
+        p.number_density.push(self.number_density);
+        if let Some(h) = self.history {
+            p.history.push(h);
+        }
+    }
+
+    /// Writes this particle over particle `k` of `p` (same id).
+    fn write_over(&self, p: &mut Particles<R>, k: usize) {
+        p.kind[k] = self.kind;
+        p.position[k] = self.position;
+        p.velocity[k] = self.velocity;
+        p.pressure[k] = self.pressure;
+        p.number_density[k] = self.number_density;
+        if let Some(h) = self.history {
+            p.history[k] = h;
+        }
     }
 }
 
-fn append<R: Real>(
-    p: &mut Particles<R>,
-    id: u32,
-    kind: ParticleType,
-    pos: [R; 3],
-    vel: [R; 3],
-    pressure: R,
-    n: R,
-    h: Option<[R; 2]>,
-) {
-    p.id.push(id);
-    p.kind.push(kind);
-    p.position.push(pos);
-    p.velocity.push(vel);
-    p.pressure.push(pressure);
-    p.number_density.push(n);
-    if let Some(h) = h {
-        p.history.push(h);
-    }
+/// The records packed in `bytes` by [`push_record`].
+fn read_records<R: Real>(bytes: &[u8], history: bool) -> impl Iterator<Item = Record<R>> + '_ {
+    let s = std::mem::size_of::<R>();
+    bytes
+        .chunks_exact(record_len::<R>(history))
+        .map(move |rec| {
+            let at = |k: usize| 5 + k * s;
+            Record {
+                id: u32::from_le_bytes(rec[0..4].try_into().expect("4 bytes")),
+                kind: kind_of(rec[4]),
+                position: bytemuck::pod_read_unaligned(&rec[at(0)..at(3)]),
+                velocity: bytemuck::pod_read_unaligned(&rec[at(3)..at(6)]),
+                pressure: bytemuck::pod_read_unaligned(&rec[at(6)..at(7)]),
+                number_density: bytemuck::pod_read_unaligned(&rec[at(7)..at(8)]),
+                history: history.then(|| bytemuck::pod_read_unaligned(&rec[at(8)..at(10)])),
+            }
+        })
 }
 
 /// Keeps the particles `keep` accepts, in order.
@@ -238,9 +254,9 @@ impl Decomposition {
         }
         particles.reorder(&stay, &mut Particles::default());
         for bytes in self.transport.exchange(outgoing) {
-            read_records::<R>(&bytes, history, |id, k, x, u, p, n, h| {
-                append(particles, id, k, x, u, p, n, h)
-            });
+            for record in read_records::<R>(&bytes, history) {
+                record.append_to(particles);
+            }
         }
         self.fetch_copies(particles);
     }
@@ -267,9 +283,9 @@ impl Decomposition {
             }
         }
         for bytes in self.transport.exchange(outgoing) {
-            read_records::<R>(&bytes, history, |id, k, x, u, p, n, h| {
-                append(particles, id, k, x, u, p, n, h)
-            });
+            for record in read_records::<R>(&bytes, history) {
+                record.append_to(particles);
+            }
         }
         self.index_of.clear();
         self.index_of
@@ -316,9 +332,9 @@ impl Decomposition {
         let parts = self.transport.gather(bytes)?;
         let mut all = Particles::default();
         for part in parts {
-            read_records::<R>(&part, history, |id, k, x, u, p, n, h| {
-                append(&mut all, id, k, x, u, p, n, h)
-            });
+            for record in read_records::<R>(&part, history) {
+                record.append_to(&mut all);
+            }
         }
         let mut order: Vec<u32> = (0..all.len() as u32).collect();
         order.sort_by_key(|&i| all.id[i as usize]);
@@ -341,19 +357,11 @@ impl Decomposition {
             })
             .collect();
         for bytes in self.transport.exchange(outgoing) {
-            read_records::<R>(&bytes, history, |id, kind, x, u, p, n, h| {
-                if let Some(&k) = self.index_of.get(&id) {
-                    let k = k as usize;
-                    particles.kind[k] = kind;
-                    particles.position[k] = x;
-                    particles.velocity[k] = u;
-                    particles.pressure[k] = p;
-                    particles.number_density[k] = n;
-                    if let Some(h) = h {
-                        particles.history[k] = h;
-                    }
+            for record in read_records::<R>(&bytes, history) {
+                if let Some(&k) = self.index_of.get(&record.id) {
+                    record.write_over(particles, k as usize);
                 }
-            });
+            }
         }
     }
 

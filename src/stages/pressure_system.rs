@@ -67,6 +67,16 @@ impl<R: Real> LaplacianRows<R> {
         self.rows.datum(row).diagonal
     }
 
+    /// Over several ranks: `diagonal(row)` is the owner's diagonal of a copy's row (whose
+    /// own neighbours at the halo's edge are not all here), so that each rank's matrix is
+    /// the global one restricted to its own and copied rows, which its preconditioner
+    /// inverts (a Dirichlet, not a Neumann, edge).
+    pub fn adopt_diagonals(&mut self, rows: std::ops::Range<usize>, diagonal: &[R]) {
+        for row in rows {
+            self.rows.datum_mut(row).diagonal = diagonal[row];
+        }
+    }
+
     /// Whether the unknown has a surface particle among its Laplacian neighbours.
     pub fn touches_surface(&self, row: usize) -> bool {
         self.rows.datum(row).touches_surface

@@ -73,20 +73,32 @@ impl<V: Real> Rows<'_, V> {
         self.sum(vector::dot(backend, &x[..o], &y[..o]))
     }
 
-    /// `r . z` with `z = M^-1 r` on this process's rows; the halo of `r` is zero.
+    /// `r . z` with `z = M^-1 r` on this process's rows. A fixed linear preconditioner sees
+    /// `r` with a zero halo, which keeps `M^-1` symmetric (a block preconditioner over the
+    /// processes); a flexible one sees the halo refreshed from its owners (restricted
+    /// additive Schwarz: each process solves its rows and copies with the true residual and
+    /// keeps its own rows), which the flexible `beta` copes with and which converges far
+    /// better (mgcg at 30,976 particles, 20 steps over two ranks: 300 iterations against
+    /// 527 with a zero halo; 237 in one process).
     fn precondition<P: Preconditioner<V> + ?Sized>(
         &self,
         backend: Backend,
         preconditioner: &P,
-        r: &[V],
+        r: &mut [V],
         z: &mut [V],
     ) -> V {
-        let rz = preconditioner.apply(backend, r, z);
         if self.distribution.is_whole() {
-            rz
-        } else {
-            self.dot(backend, r, z)
+            return preconditioner.apply(backend, r, z);
         }
+        let o = self.owned;
+        if preconditioner.is_flexible() {
+            self.distribution.refresh_halo(r);
+            preconditioner.apply(backend, r, z);
+            r[o..].fill(V::zero());
+        } else {
+            preconditioner.apply(backend, r, z);
+        }
+        self.dot(backend, r, z)
     }
 }
 
@@ -350,7 +362,7 @@ fn restart<V: Real, P: Preconditioner<V> + ?Sized>(
     backend: Backend,
     rows: &Rows<'_, V>,
     preconditioner: &P,
-    r: &[V],
+    r: &mut [V],
     z: &mut [V],
     identity: bool,
 ) -> V {
