@@ -5,7 +5,9 @@
 use mps_kernels::{Real, SolverKind, WholeSystem};
 use serde::{Deserialize, Serialize};
 
-use crate::decomposition::{transport, Decomposition, RowDistribution, Transport};
+use crate::decomposition::{
+    transport, Decomposition, DecompositionState, RowDistribution, Transport,
+};
 use crate::error::{Cause, SimulationError};
 use crate::neighbours::SearchMethod;
 use crate::particle_set::ParticleSet;
@@ -177,6 +179,16 @@ impl<R: Real> Simulation<R> {
         }
         let domain = self.domain;
         self.set.distribute(&domain, transport)
+    }
+
+    /// Takes up a checkpoint's decomposition after [`Simulation::restore`] put its particles
+    /// back (see [`Decomposition::restore`]).
+    pub fn restore_decomposition(&mut self, state: DecompositionState) -> Result<(), String> {
+        let set = &mut self.set;
+        match &mut set.decomposition {
+            Some(d) => d.restore(state, &set.particles),
+            None => Err("this run is not distributed".into()),
+        }
     }
 
     /// `(rank, ranks)`: `(0, 1)` in one process.

@@ -7,7 +7,7 @@ use std::path::Path;
 use mps_kernels::Real;
 
 use crate::checkpoint::{self, Header, State};
-use crate::decomposition::{Traffic, Transport};
+use crate::decomposition::{DecompositionState, Traffic, Transport};
 use crate::error::SimulationError;
 use crate::output::summary::RankTraffic;
 use crate::output::FrameSeries;
@@ -121,12 +121,42 @@ impl<R: Real> Stepper for Simulation<R> {
         )
     }
 
-    fn write_checkpoint(&self, path: &Path, run: serde_json::Value) -> io::Result<()> {
+    fn write_checkpoint(&self, path: &Path, mut run: serde_json::Value) -> io::Result<()> {
+        let set = self.particle_set();
+        if let Some(d) = &set.decomposition {
+            run["decomposition"] = serde_json::to_value(d.state(&set.particles))?;
+        }
         checkpoint::write(path, run, &State::of(self))
     }
 
     fn restore(&mut self, header: &Header, arrays: &[u8]) -> io::Result<()> {
+        let invalid = |e: String| io::Error::new(io::ErrorKind::InvalidData, e);
+        let state = match (
+            &self.particle_set().decomposition,
+            header.run.get("decomposition"),
+        ) {
+            (None, None) => None,
+            (Some(_), Some(state)) => Some(
+                serde_json::from_value::<DecompositionState>(state.clone())
+                    .map_err(|e| invalid(format!("bad decomposition in the checkpoint: {e}")))?,
+            ),
+            (None, Some(state)) => {
+                return Err(invalid(format!(
+                    "the checkpoint is one rank's of a run over {} ranks: resume it with \
+                     mpirun -n {0}",
+                    state["ranks"]
+                )))
+            }
+            (Some(_), None) => {
+                return Err(invalid(
+                    "the checkpoint is of a run in one process: resume it without mpirun".into(),
+                ))
+            }
+        };
         checkpoint::state::<R>(header, arrays)?.restore(self);
+        if let Some(state) = state {
+            self.restore_decomposition(state).map_err(invalid)?;
+        }
         Ok(())
     }
 

@@ -209,3 +209,48 @@ fn more_ranks_than_slabs_is_a_clear_error() {
     assert!(!run.status.success());
     assert!(stderr.contains("use at most 9 ranks"), "{stderr}");
 }
+
+/// A run over two ranks that writes per-rank checkpoints (the last at step 28 of 30),
+/// resumed from them, ends bit-identical to how it ended; resuming with another rank count,
+/// or without mpirun, is a clear error on every rank.
+#[test]
+fn per_rank_checkpoints_resume_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args: Vec<&str> = run_args("textbook", "out")
+        .into_iter()
+        .map(|a| if a == "50" { "30" } else { a })
+        .collect();
+    args.extend(["--checkpoint-every", "14"]);
+    let first = mpirun(2, &args, dir.path());
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    for r in 0..2 {
+        assert!(dir.path().join(format!("out/checkpoint.{r}.mps")).exists());
+    }
+    let frame = dir.path().join("out/particles_000030.csv");
+    let ended = std::fs::read_to_string(&frame).unwrap();
+    std::fs::remove_file(&frame).unwrap();
+    let resumed = mpirun(2, &["resume", "out", "--threads", "1"], dir.path());
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert!(String::from_utf8_lossy(&resumed.stdout).contains("step 28"));
+    assert_eq!(
+        std::fs::read_to_string(&frame).unwrap(),
+        ended,
+        "the resumed run differs from the one that went through"
+    );
+
+    for (ranks, expect) in [(3, "rank"), (1, "mpirun -n 2")] {
+        let wrong = mpirun(ranks, &["resume", "out"], dir.path());
+        let stderr = String::from_utf8_lossy(&wrong.stderr);
+        assert_ne!(wrong.status.code(), Some(124), "the ranks hung: {stderr}");
+        assert!(!wrong.status.success());
+        assert!(stderr.contains(expect), "{ranks} ranks: {stderr}");
+    }
+}

@@ -67,6 +67,22 @@ pub enum BenchKind {
     Solvers(QuickArgs),
     /// The whole dam break in f64, mixed and f32.
     Precision(QuickArgs),
+    /// Runs over MPI ranks (`mpirun -n R` of this binary, built with `--features mpi`):
+    /// traffic at R = 1..4, two ranks against one process of two threads, a scaling model.
+    Mpi(MpiArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct MpiArgs {
+    /// 2,680 and 30,976 particles instead of 30,976 and 357,120.
+    #[arg(long)]
+    pub quick: bool,
+    /// Runs of each speed configuration (the page quotes medians).
+    #[arg(long, default_value_t = 3)]
+    pub repeats: usize,
+    /// Where the result files go.
+    #[arg(long, default_value = "docs/results")]
+    pub out_dir: PathBuf,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -4,6 +4,7 @@ use mps_kernels::Backend;
 
 use super::args::{BenchArgs, BenchKind, HardCasesArgs, ResultsArgs, StudyArgs, ValidateArgs};
 use crate::error::Error;
+use crate::experiments::bench::mpi::{mpi, MpiOptions};
 use crate::experiments::bench::paper::{paper, PaperOptions};
 use crate::experiments::bench::precision::{precision, PrecisionOptions};
 use crate::experiments::bench::scale::{scale, ScaleOptions};
@@ -54,6 +55,13 @@ pub fn bench(args: &BenchArgs, backend: Backend) -> Result<(), Error> {
             quick: a.quick,
             out_dir: a.out_dir.clone(),
             backend,
+        }),
+        BenchKind::Mpi(a) => mpi(&MpiOptions {
+            quick: a.quick,
+            repeats: a.repeats,
+            out_dir: a.out_dir.clone(),
+            backend,
+            process: this_binary(),
         }),
     }
 }

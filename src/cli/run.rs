@@ -14,7 +14,7 @@ use crate::error::Error;
 use crate::output::atomic::probe_writable;
 use crate::output::summary::{write_summary, Summary};
 use crate::particles::ParticleType;
-use crate::runner::{checkpoint_file, End, Event, Failure, Frames, Hooks, RunPlan, Runner};
+use crate::runner::{rank_checkpoint_file, End, Event, Failure, Frames, Hooks, RunPlan, Runner};
 use crate::scene::{Scene, SceneDescription};
 use crate::settings::{Settings, SettingsRecord};
 use mps_kernels::Backend;
@@ -154,49 +154,96 @@ pub fn run(args: &RunArgs, backend: Backend) -> Result<(), Error> {
         Settings::from_record(&record.settings, backend)?,
     )?;
     // Held to the end: a rank of one keeps MPI open until the run is done.
-    let _single_rank = distribute(&mut runner)?;
+    let _single_rank = share(&mut runner, start_mpi()?)?;
     drive(&record, runner)
 }
 
-/// Built with the `mpi` feature, a run is shared by the ranks `mpirun` started; each builds
-/// the scene and keeps its slab. One rank (or no `mpirun`) runs the one-process pipeline,
-/// which costs nothing for halos that would be empty.
+/// Built with the `mpi` feature, MPI's ranks (one without `mpirun`); `None` without it.
 #[cfg(feature = "mpi")]
-fn distribute(runner: &mut Runner) -> Result<Option<Box<dyn Transport>>, Error> {
+fn start_mpi() -> Result<Option<Box<dyn Transport>>, Error> {
     let transport = crate::decomposition::mpi::MpiTransport::init().map_err(Error::Config)?;
-    if transport.size() == 1 {
-        return Ok(Some(Box::new(transport)));
-    }
-    runner.distribute(Box::new(transport))?;
-    Ok(None)
+    Ok(Some(Box::new(transport)))
 }
 
 #[cfg(not(feature = "mpi"))]
-fn distribute(_: &mut Runner) -> Result<Option<Box<dyn Transport>>, Error> {
+fn start_mpi() -> Result<Option<Box<dyn Transport>>, Error> {
     Ok(None)
 }
 
-/// `mps resume DIR`: the checkpoint's configuration, state and progress.
+/// Shares the run between the ranks of `transport`; each builds the scene and keeps its
+/// slab. One rank runs the one-process pipeline, which costs nothing for halos that would be
+/// empty: its transport comes back, to keep MPI open until the run is done.
+fn share(
+    runner: &mut Runner,
+    transport: Option<Box<dyn Transport>>,
+) -> Result<Option<Box<dyn Transport>>, Error> {
+    match transport {
+        Some(t) if t.size() > 1 => runner.distribute(t).map(|()| None),
+        single => Ok(single),
+    }
+}
+
+/// `mps resume DIR`: the checkpoint's configuration, state and progress. Under `mpirun`
+/// each rank reads its own checkpoint (`checkpoint.R.mps`); every rank stops if any cannot.
 pub fn resume(args: &ResumeArgs, backend: Backend) -> Result<(), Error> {
-    let path = checkpoint_file(&args.dir);
-    let checkpoint =
-        Checkpoint::read(&path).map_err(Error::io(format!("reading {}", path.display())))?;
-    let mut record: RunRecord =
-        serde_json::from_value(checkpoint.caller().clone()).map_err(|e| {
-            Error::Config(format!(
-                "{}: not a checkpoint of mps run: {e}",
-                path.display()
-            ))
-        })?;
+    let transport = start_mpi()?;
+    let (rank, ranks) = transport.as_ref().map_or((0, 1), |t| (t.rank(), t.size()));
+    let path = rank_checkpoint_file(&args.dir, rank, ranks);
+    let several = rank_checkpoint_file(&args.dir, 0, 2);
+    if ranks == 1 && !path.exists() && several.exists() {
+        let written_by = Checkpoint::read(&several)
+            .ok()
+            .and_then(|c| c.header.run["decomposition"]["ranks"].as_u64());
+        return Err(Error::Config(format!(
+            "{} holds the checkpoints of a run over {} ranks: resume it with mpirun -n {1}",
+            args.dir.display(),
+            written_by.map_or("several".to_string(), |r| r.to_string())
+        )));
+    }
+    let read = Checkpoint::read(&path)
+        .map_err(Error::io(format!("reading {}", path.display())))
+        .and_then(|checkpoint| {
+            let record: RunRecord =
+                serde_json::from_value(checkpoint.caller().clone()).map_err(|e| {
+                    Error::Config(format!(
+                        "{}: not a checkpoint of mps run: {e}",
+                        path.display()
+                    ))
+                })?;
+            Ok((checkpoint, record))
+        });
+    let (checkpoint, mut record) = agree_ranks(transport.as_deref(), read)?;
     record.settings.threads = args.threads;
     let settings = Settings::from_record(&record.settings, backend)?;
     let mut runner = Runner::new(record.scene()?, settings)?;
-    runner.restore(&checkpoint)?;
-    println!(
-        "resumed from the checkpoint of step {}",
-        checkpoint.header.step
-    );
+    let _single_rank = share(&mut runner, transport)?;
+    let restored = runner.restore(&checkpoint);
+    if runner.any(restored.is_err()) {
+        restored?;
+        return Err(Error::Config(
+            "another rank could not take up its checkpoint".into(),
+        ));
+    }
+    if rank == 0 {
+        println!(
+            "resumed from the checkpoint of step {}",
+            checkpoint.header.step
+        );
+    }
     drive(&record, runner)
+}
+
+/// `local`, unless another rank failed (then every rank stops).
+fn agree_ranks<T>(transport: Option<&dyn Transport>, local: Result<T, Error>) -> Result<T, Error> {
+    let Some(t) = transport else {
+        return local;
+    };
+    if crate::decomposition::transport::any(t, local.is_err()) && local.is_ok() {
+        return Err(Error::Config(
+            "another rank could not read its checkpoint".into(),
+        ));
+    }
+    local
 }
 
 fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {

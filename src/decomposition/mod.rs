@@ -27,6 +27,20 @@ use crate::particles::{ParticleType, Particles};
 use crate::scene::Aabb;
 use crate::stages::boundary::NO_ROW;
 
+/// What a checkpoint keeps of a rank's decomposition, so that the run resumes exactly:
+/// which local particles are copies and which own particles each rank copies.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DecompositionState {
+    pub rank: usize,
+    pub ranks: usize,
+    pub cuts: Vec<usize>,
+    pub counts: Vec<f64>,
+    /// Ids of the copies held.
+    pub copies: Vec<u32>,
+    /// Per rank: ids of the own particles it copies.
+    pub send: Vec<Vec<u32>>,
+}
+
 /// The decomposition of one rank.
 pub struct Decomposition {
     transport: Box<dyn Transport>,
@@ -193,6 +207,45 @@ impl Decomposition {
     /// Own particles among the local ones.
     pub fn owned(&self) -> usize {
         self.copy.iter().filter(|&&c| !c).count()
+    }
+
+    /// What a checkpoint keeps (see [`DecompositionState`]).
+    pub fn state<R: Real>(&self, particles: &Particles<R>) -> DecompositionState {
+        DecompositionState {
+            rank: self.rank(),
+            ranks: self.size(),
+            cuts: self.slabs.cuts.clone(),
+            counts: self.counts.clone(),
+            copies: (0..particles.len())
+                .filter(|&i| self.copy[i])
+                .map(|i| particles.id[i])
+                .collect(),
+            send: self.send_ids.clone(),
+        }
+    }
+
+    /// Takes up `state` for the `particles` restored beside it; fails if it was written by
+    /// another rank or another number of ranks.
+    pub fn restore<R: Real>(
+        &mut self,
+        state: DecompositionState,
+        particles: &Particles<R>,
+    ) -> Result<(), String> {
+        if state.ranks != self.size() || state.rank != self.rank() {
+            return Err(format!(
+                "the checkpoint is rank {} of {}, this is rank {} of {}",
+                state.rank,
+                state.ranks,
+                self.rank(),
+                self.size()
+            ));
+        }
+        self.slabs.cuts = state.cuts;
+        self.counts = state.counts;
+        self.send_ids = state.send;
+        self.index_of = state.copies.iter().map(|&id| (id, 0)).collect();
+        self.bind(particles);
+        Ok(())
     }
 
     /// The largest rank's particles over the mean, at the last rebalance.

@@ -15,8 +15,27 @@ pub fn run_summary(
     scratch: &Path,
     name: &str,
 ) -> Result<Summary, Error> {
+    run_summary_under(&[], mps, args, scratch, name)
+}
+
+/// [`run_summary`] started by `launcher` (e.g. `mpirun -n 2`; none if empty).
+pub fn run_summary_under(
+    launcher: &[String],
+    mps: &Path,
+    args: &[String],
+    scratch: &Path,
+    name: &str,
+) -> Result<Summary, Error> {
     let path = scratch.join(format!("{name}.json"));
-    let output = Command::new(mps)
+    let mut command = match launcher.split_first() {
+        Some((program, rest)) => {
+            let mut c = Command::new(program);
+            c.args(rest).arg(mps);
+            c
+        }
+        None => Command::new(mps),
+    };
+    let output = command
         .args(args)
         .arg("--summary")
         .arg(&path)
@@ -25,7 +44,8 @@ pub fn run_summary(
         .stderr(Stdio::piped())
         .output()
         .map_err(Error::io(format!(
-            "starting {} for '{name}'",
+            "starting {} {} for '{name}'",
+            launcher.join(" "),
             mps.display()
         )))?;
     if !output.status.success() {

@@ -101,6 +101,12 @@ impl Runner {
             .map_err(Error::Config)
     }
 
+    /// Whether `local` holds on any rank of this run (`local` itself in one process); every
+    /// rank calls it together.
+    pub fn any(&self, local: bool) -> bool {
+        self.stepper.any(local)
+    }
+
     /// `(rank, ranks)` of this run: `(0, 1)` in one process.
     pub fn ranks(&self) -> (usize, usize) {
         self.stepper.ranks()
@@ -232,28 +238,15 @@ impl Runner {
         hooks: &mut Hooks<'_>,
         outputs: &mut Outputs,
     ) -> Result<(), Error> {
-        let distributed = self.ranks().1 > 1;
-        if distributed && plan.checkpoint_every.is_some() {
-            return Err(Error::Config(
-                "checkpoints of runs over several ranks are not written yet: drop \
-                 --checkpoint-every or run in one process"
-                    .into(),
-            ));
-        }
+        let (rank, ranks) = self.ranks();
         while !self.reached(plan.end) {
             // Every rank stops at the same step, or one would wait for the others forever.
             if self.stepper.any(hooks.cancelled()) {
-                if distributed {
-                    return Err(Error::Cancelled {
-                        step: self.steps(),
-                        checkpoint: None,
-                    });
-                }
                 let checkpoint = match (&plan.dir, plan.checkpoint_on_cancel) {
                     (Some(dir), true) => {
                         std::fs::create_dir_all(dir)
                             .map_err(Error::io(format!("creating {}", dir.display())))?;
-                        let path = checkpoint_file(dir);
+                        let path = rank_checkpoint_file(dir, rank, ranks);
                         self.write_checkpoint(&path, &plan.caller, outputs.frames())?;
                         Some(path)
                     }
@@ -289,7 +282,16 @@ impl Runner {
             io?;
             if let (Some(dir), Some(every)) = (&plan.dir, plan.checkpoint_every) {
                 if report.step % every.max(1) == 0 {
-                    self.write_checkpoint(&checkpoint_file(dir), &plan.caller, outputs.frames())?;
+                    let path = rank_checkpoint_file(dir, rank, ranks);
+                    let written = self.write_checkpoint(&path, &plan.caller, outputs.frames());
+                    if self.stepper.any(written.is_err()) {
+                        written?;
+                        return Err(Error::Simulation(SimulationError {
+                            step: self.steps(),
+                            phase: "writing the checkpoint",
+                            cause: Cause::OtherRank { rank: None },
+                        }));
+                    }
                 }
             }
         }
@@ -439,4 +441,13 @@ fn diverged_speed(scene: &Scene) -> f64 {
 /// `dir/checkpoint.mps`, where runs write their checkpoints.
 pub fn checkpoint_file(dir: &Path) -> PathBuf {
     dir.join(crate::checkpoint::FILE_NAME)
+}
+
+/// Rank `rank`'s checkpoint of a run over `ranks`: [`checkpoint_file`] in one process,
+/// `dir/checkpoint.R.mps` over several.
+pub fn rank_checkpoint_file(dir: &Path, rank: usize, ranks: usize) -> PathBuf {
+    match ranks {
+        1 => checkpoint_file(dir),
+        _ => dir.join(format!("checkpoint.{rank}.mps")),
+    }
 }

@@ -2,6 +2,7 @@
 //! count scaling of its Table 2 (`scale`), SpMV of every format (`spmv`) and long runs in
 //! every precision (`precision`). Results go to docs/results/ as Markdown, JSON and PNG.
 
+pub mod mpi;
 pub mod paper;
 pub mod precision;
 pub mod scale;
