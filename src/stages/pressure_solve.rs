@@ -117,7 +117,15 @@ where
         };
         let (kind, options) = (self.solver.kind, &self.solver.options);
         let start = std::time::Instant::now();
-        self.workspace.prepare(kind, setup, matrix)?;
+        let prepared = self.workspace.prepare(kind, setup, matrix);
+        // Every process enters CG's collectives, or none does.
+        if !distribution.is_whole() {
+            let failed = distribution.sum(if prepared.is_err() { 1.0 } else { 0.0 });
+            if failed > 0.0 && prepared.is_ok() {
+                return Err(SolveError::OtherProcess);
+            }
+        }
+        prepared?;
         let setup_seconds = start.elapsed().as_secs_f64();
         let stats = self.workspace.solve_prepared_distributed(
             kind,

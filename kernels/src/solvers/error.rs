@@ -34,6 +34,9 @@ pub enum SolveError {
     PreconditionerMismatch { rows: usize, preconditioner: usize },
     /// The preconditioner could not be set up for this matrix.
     Setup(SetupError),
+    /// Over several processes: another process's share of the solve failed (its own error
+    /// says why), so this one stops too instead of waiting for it.
+    OtherProcess,
 }
 
 /// Why a preconditioner could not be set up.
@@ -153,6 +156,7 @@ impl fmt::Display for SolveError {
                  {preconditioner}"
             ),
             SolveError::Setup(e) => e.fmt(f),
+            SolveError::OtherProcess => write!(f, "the solve failed on another process"),
         }
     }
 }
