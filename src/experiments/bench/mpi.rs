@@ -278,7 +278,11 @@ fn model(
     // growth from one process to two ranks, taken to grow with R^(1/3) beyond.
     let model_iterations = one_process_iterations * mg_growth * (ranks / 2.0).cbrt();
     let allreduce = 2.0 * ranks.log2() * LATENCY_S;
-    let compute = core_seconds * per_rank;
+    // The step outside the solve, and the solve at the model's iterations.
+    let unknowns_per_particle = one.unknowns_last as f64 / speed_particles as f64;
+    let solve_now = unknown_iteration * unknowns_per_particle * one_process_iterations;
+    let other = (core_seconds - solve_now).max(0.0) * per_rank;
+    let solve = unknown_iteration * unknowns_per_particle * model_iterations * per_rank;
     let halo_bytes = stage_refreshes * copies * record + 2.0 * model_iterations * copies * value;
     let halo_messages = 26.0 * (stage_refreshes + 2.0 * model_iterations);
     let halo = halo_bytes / BANDWIDTH_B_PER_S + halo_messages * LATENCY_S;
@@ -299,9 +303,12 @@ fn model(
          {stage_refreshes} particle refreshes per step, 2 vector refreshes per CG iteration; \
          InfiniBand at {:.0} us and {:.1} GB/s, allreduce {:.0} us at 1,000 ranks; mgcg \
          iterations {model_iterations:.0} per step (growing as R^(1/3) from the measured \
-         two-rank figure).\n\n| per rank and step | seconds |\n|---|---:|\n| compute \
-         ({per_rank:.0} particles) | {compute:.3} |\n| halo ({:.1} MB, {halo_messages:.0} \
-         messages) | {halo:.3} |\n| global reductions | {reduce:.4} |\n",
+         two-rank figure; the measured 2 -> 4 ranks growth at 30,976 particles is about \
+         that).\n\n| per rank and step | seconds |\n|---|---:|\n| the step outside the \
+         solve ({per_rank:.0} particles) | {other:.3} |\n| the solve \
+         ({model_iterations:.0} iterations of {:.0} unknowns) | {solve:.3} |\n| halo ({:.1} \
+         MB, {halo_messages:.0} messages) | {halo:.3} |\n| global reductions | {reduce:.4} \
+         |\n",
         t.messages_per_step,
         t.bytes_per_step / 1e3,
         t.reductions_per_step,
@@ -311,19 +318,23 @@ fn model(
         LATENCY_S * 1e6,
         BANDWIDTH_B_PER_S / 1e9,
         allreduce * 1e6,
+        unknowns_per_particle * per_rank,
         halo_bytes / 1e6,
     );
     let _ = writeln!(
         md,
-        "So at 1e5 particles per rank the work dominates and the copies cost the most of the \
-         rest (a cube of 1e5 copies {:.0} % on top of its own); CG's global reductions match \
-         one iteration's work at about {crossover:.0} unknowns per rank (an allreduce against \
-         the {:.2} us an unknown's iteration takes on one core), i.e. they start to dominate \
-         only when strong scaling leaves fewer unknowns than that to a rank. The multilevel \
-         preconditioner cuts the iterations, and with them the reductions, about {:.0}-fold \
-         against Jacobi-PCG in one process; its block form over ranks gives back part of that \
-         ({mg_growth:.2} x at two ranks), and a distributed multigrid (a global coarse level) \
-         would keep the iteration count flat at the price of its own coarse-level reductions.",
+        "So at 1e5 particles per rank the work dominates, and within it the solve, whose \
+         iterations the block preconditioner lets grow with the ranks: the copies ({:.0} % \
+         on top of a cube's own particles), the halo traffic and the reductions cost little \
+         beside it. CG's global reductions match one iteration's work at about \
+         {crossover:.0} unknowns per rank (an allreduce against the {:.2} us an unknown's \
+         iteration takes on one core): they dominate only when strong scaling leaves fewer \
+         unknowns than that to a rank. The multilevel preconditioner cuts the iterations, and \
+         with them the reductions, about {:.0}-fold against Jacobi-PCG in one process; its \
+         block form over ranks gives back part of that ({mg_growth:.2} x at two ranks, and \
+         more as the ranks grow), so at 1,000 ranks the missing piece is a distributed \
+         multigrid (a global coarse level), which would keep the iterations flat at the price \
+         of its own coarse-level reductions; the slabs would also have to become cubes.",
         100.0 * copies / per_rank,
         unknown_iteration * 1e6,
         speed.get(1).map_or(f64::NAN, |(_, _, pcg)| {
