@@ -495,12 +495,11 @@ impl<R: Real> Simulation<R> {
                 }
             }
         });
-        if let Some(d) = &set.decomposition {
-            progress
-                .times
-                .measure(Phase::Exchange, || d.refresh_particles(&mut set.particles));
-            return Ok(self.distributed_outcome(&solved, isolated, size));
+        self.sync_copies(progress);
+        if let Some(d) = &self.set.decomposition {
+            return Ok(self.distributed_outcome(d, &solved, isolated, size));
         }
+        let (set, work) = (&self.set, &self.work);
         let particles = &set.particles;
         Ok(PressureOutcome {
             fluid: particles
@@ -612,14 +611,12 @@ impl<R: Real> Simulation<R> {
     /// particles and rows.
     fn distributed_outcome(
         &self,
+        d: &Decomposition,
         solved: &Solved,
         isolated: usize,
         size: MatrixSize,
     ) -> PressureOutcome {
         let (set, work) = (&self.set, &self.work);
-        let Some(d) = &set.decomposition else {
-            unreachable!("called for distributed runs only")
-        };
         let copies = d.copies();
         let own = |i: usize| !copies[i];
         let p = &set.particles;
