@@ -57,11 +57,6 @@ impl<R: Real> ParticleSet<R> {
         Ok(())
     }
 
-    /// Whether particle `i` is a copy of another rank's (never in one process).
-    pub fn is_copy(&self, i: usize) -> bool {
-        self.decomposition.as_ref().is_some_and(|d| d.copies()[i])
-    }
-
     /// Makes the list cover `radius` at the current positions, re-sorting if needed.
     /// Returns the ghosts removed by a rebuild.
     /// Over several ranks the decision is global: when the list expires on any rank, every

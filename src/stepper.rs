@@ -7,7 +7,7 @@ use std::path::Path;
 use mps_kernels::Real;
 
 use crate::checkpoint::{self, Header, State};
-use crate::decomposition::{DecompositionState, Traffic, Transport};
+use crate::decomposition::{DecompositionState, Transport};
 use crate::error::SimulationError;
 use crate::output::summary::RankTraffic;
 use crate::output::FrameSeries;
@@ -42,8 +42,6 @@ pub trait Stepper: Send {
     fn distribute(&mut self, transport: Box<dyn Transport>) -> Result<(), String>;
     /// `(rank, ranks)`: `(0, 1)` in one process.
     fn ranks(&self) -> (usize, usize);
-    /// Traffic this rank has sent (zero in one process).
-    fn traffic(&self) -> Traffic;
     /// The traffic of every rank per step over `steps` steps (every rank calls it
     /// together); `None` in one process.
     fn rank_traffic(&self, steps: usize) -> Option<RankTraffic>;
@@ -166,13 +164,6 @@ impl<R: Real> Stepper for Simulation<R> {
 
     fn ranks(&self) -> (usize, usize) {
         Simulation::ranks(self)
-    }
-
-    fn traffic(&self) -> Traffic {
-        self.particle_set()
-            .decomposition
-            .as_ref()
-            .map_or_else(Traffic::default, |d| d.transport().traffic())
     }
 
     fn rank_traffic(&self, steps: usize) -> Option<RankTraffic> {

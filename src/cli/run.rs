@@ -344,6 +344,14 @@ fn print_summary(s: &Summary) {
             100.0 * seconds / total
         );
     }
+    if s.phase_seconds.exchange > 0.0 {
+        let exchange = s.phase_seconds.exchange;
+        println!(
+            "  {:<18} {exchange:>10.3} {:>6.1}%",
+            "halo exchange",
+            100.0 * exchange / total
+        );
+    }
     println!("  {:<18} {:>10.3}", "output", s.output_seconds);
     println!(
         "CG iterations: {} total, {:.1} per step, {} max; last step {} unknowns, {} nonzeros",

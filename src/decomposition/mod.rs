@@ -195,10 +195,6 @@ impl Decomposition {
         self.transport.size()
     }
 
-    pub fn slabs(&self) -> &Slabs {
-        &self.slabs
-    }
-
     /// Per local particle: whether it is a copy of another rank's.
     pub fn copies(&self) -> &[bool] {
         &self.copy
