@@ -28,7 +28,7 @@ pub use formats::{
 pub use precision::Precision;
 pub use real::{Native, Real, Stored};
 pub use solvers::{
-    Distribution, Identity, Jacobi, Multigrid, MultigridOptions, Preconditioner, Setup, SetupError,
-    SolveError, SolveOptions, SolveStats, SolverKind, SolverWorkspace, SymmetricGaussSeidel,
-    WholeSystem,
+    DistributedMultigrid, Distribution, Identity, Jacobi, Multigrid, MultigridOptions,
+    Preconditioner, Setup, SetupError, SolveError, SolveOptions, SolveStats, SolverKind,
+    SolverWorkspace, SymmetricGaussSeidel, WholeSystem,
 };

@@ -12,6 +12,7 @@ use core::fmt::{Debug, Display, LowerExp};
 use core::iter::Sum;
 use core::ops::{AddAssign, DivAssign, MulAssign, SubAssign};
 
+use crate::solvers::HaloValue;
 use bytemuck::Pod;
 use num_traits::Float;
 use pulp::Simd;
@@ -39,6 +40,7 @@ unsafe fn bit_cast<A: Copy, B: Copy>(a: A) -> B {
 pub trait Real:
     Float
     + Pod
+    + HaloValue
     + Default
     + Debug
     + Display

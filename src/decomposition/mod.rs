@@ -486,17 +486,37 @@ pub struct RowDistribution<'a> {
     pub owned_rows: usize,
 }
 
-impl<R: Real> Distribution<R> for RowDistribution<'_> {
+impl Distribution for RowDistribution<'_> {
     fn owned_rows(&self, _rows: usize) -> usize {
         self.owned_rows
+    }
+
+    fn process(&self) -> usize {
+        self.decomposition.transport().rank()
     }
 
     fn sum(&self, local: f64) -> f64 {
         transport::sum(self.decomposition.transport(), local)
     }
 
-    fn refresh_halo(&self, v: &mut [R]) {
+    fn refresh_halo_4(&self, v: &mut [u32]) {
         self.decomposition
             .refresh_rows(self.ids, self.row_of, v, |local, owner| *local = owner);
+    }
+
+    fn refresh_halo_8(&self, v: &mut [u64]) {
+        self.decomposition
+            .refresh_rows(self.ids, self.row_of, v, |local, owner| *local = owner);
+    }
+
+    fn all_gather(&self, local: &[u8]) -> Vec<u8> {
+        let transport = self.decomposition.transport();
+        let me = transport.rank();
+        let outgoing = (0..transport.size())
+            .map(|q| if q == me { Vec::new() } else { local.to_vec() })
+            .collect();
+        let mut incoming = transport.exchange(outgoing);
+        incoming[me] = local.to_vec();
+        incoming.concat()
     }
 }

@@ -55,7 +55,7 @@ pub trait PressureSolver<R: Real>: Send {
         b: &[R],
         x: &mut [R],
         aggregates: &[u32],
-        distribution: &dyn Distribution<R>,
+        distribution: &dyn Distribution,
     ) -> Result<Solved, SolveError>;
 
     fn solver(&self) -> SolverKind;
@@ -101,7 +101,7 @@ where
         b: &[R],
         x: &mut [R],
         aggregates: &[u32],
-        distribution: &dyn Distribution<R>,
+        distribution: &dyn Distribution,
     ) -> Result<Solved, SolveError> {
         let Some(matrix) = &self.matrix else {
             return Err(SolveError::DimensionMismatch {
@@ -117,7 +117,9 @@ where
         };
         let (kind, options) = (self.solver.kind, &self.solver.options);
         let start = std::time::Instant::now();
-        let prepared = self.workspace.prepare(kind, setup, matrix);
+        let prepared = self
+            .workspace
+            .prepare_distributed(kind, setup, matrix, distribution);
         // Every process enters CG's collectives, or none does.
         if !distribution.is_whole() {
             let failed = distribution.sum(if prepared.is_err() { 1.0 } else { 0.0 });

@@ -9,13 +9,13 @@
 //! Over several processes ([`solve_distributed_in`]) every vector operation runs over the
 //! own rows, every dot product is summed over the processes, and every decision is taken on
 //! those global values, so all processes iterate alike; the preconditioner acts on each
-//! process's rows alone (a block preconditioner), with the halo of its input zero.
+//! process's rows alone (a block preconditioner) unless it spans the processes itself.
 
 use crate::backend::Backend;
 use crate::formats::SparseMatrix;
 use crate::grow::Grow;
 use crate::real::{Real, Stored};
-use crate::solvers::distributed::{Distribution, WholeSystem};
+use crate::solvers::distributed::{refresh_halo, Distribution, WholeSystem};
 use crate::solvers::{Preconditioner, SolveError};
 use crate::vector;
 
@@ -53,13 +53,13 @@ pub struct SolveStats {
 }
 
 /// The own rows of a distributed system, and its global sums.
-struct Rows<'a, V> {
+struct Rows<'a> {
     owned: usize,
-    distribution: &'a dyn Distribution<V>,
+    distribution: &'a dyn Distribution,
 }
 
-impl<V: Real> Rows<'_, V> {
-    fn sum(&self, local: V) -> V {
+impl Rows<'_> {
+    fn sum<V: Real>(&self, local: V) -> V {
         if self.distribution.is_whole() {
             local
         } else {
@@ -68,19 +68,13 @@ impl<V: Real> Rows<'_, V> {
     }
 
     /// `x . y` over every process's own rows.
-    fn dot(&self, backend: Backend, x: &[V], y: &[V]) -> V {
+    fn dot<V: Real>(&self, backend: Backend, x: &[V], y: &[V]) -> V {
         let o = self.owned;
         self.sum(vector::dot(backend, &x[..o], &y[..o]))
     }
 
-    /// `r . z` with `z = M^-1 r` on this process's rows. A fixed linear preconditioner sees
-    /// `r` with a zero halo, which keeps `M^-1` symmetric (a block preconditioner over the
-    /// processes); a flexible one sees the halo refreshed from its owners (restricted
-    /// additive Schwarz: each process solves its rows and copies with the true residual and
-    /// keeps its own rows), which the flexible `beta` copes with and which converges far
-    /// better (mgcg at 30,976 particles, 20 steps over two ranks: 300 iterations against
-    /// 527 with a zero halo; 237 in one process).
-    fn precondition<P: Preconditioner<V> + ?Sized>(
+    /// `r . z` with `z = M^-1 r` on this process's rows (see [`Preconditioner::apply_over`]).
+    fn precondition<V: Real, P: Preconditioner<V> + ?Sized>(
         &self,
         backend: Backend,
         preconditioner: &P,
@@ -90,14 +84,7 @@ impl<V: Real> Rows<'_, V> {
         if self.distribution.is_whole() {
             return preconditioner.apply(backend, r, z);
         }
-        let o = self.owned;
-        if preconditioner.is_flexible() {
-            self.distribution.refresh_halo(r);
-            preconditioner.apply(backend, r, z);
-            r[o..].fill(V::zero());
-        } else {
-            preconditioner.apply(backend, r, z);
-        }
+        preconditioner.apply_over(backend, r, z, self.distribution);
         self.dot(backend, r, z)
     }
 }
@@ -105,7 +92,7 @@ impl<V: Real> Rows<'_, V> {
 /// `r = b - A x` (the halo of `x` refreshed first, that of `r` left zero), returning `||r||`.
 fn true_residual<T, V, M>(
     backend: Backend,
-    rows: &Rows<'_, V>,
+    rows: &Rows<'_>,
     a: &M,
     b: &[V],
     x: &mut [V],
@@ -117,7 +104,7 @@ where
     M: SparseMatrix<T>,
 {
     let o = rows.owned;
-    rows.distribution.refresh_halo(x);
+    refresh_halo(rows.distribution, x);
     a.spmv(backend, x, r);
     vector::xpay(backend, &b[..o], -V::one(), &mut r[..o]);
     r[o..].fill(V::zero());
@@ -200,7 +187,7 @@ pub fn solve_distributed_in<T, V, M, P>(
     b: &[V],
     x: &mut [V],
     preconditioner: &P,
-    distribution: &dyn Distribution<V>,
+    distribution: &dyn Distribution,
     options: &SolveOptions,
 ) -> Result<SolveStats, SolveError>
 where
@@ -273,7 +260,7 @@ where
 
     for iteration in 1..=options.max_iterations {
         stats.iterations = iteration;
-        distribution.refresh_halo(p);
+        refresh_halo(distribution, p);
         a.spmv(backend, p, q);
         let curvature = rows.dot(backend, p, q);
         if !curvature.is_finite() {
@@ -360,7 +347,7 @@ where
 /// `r . z` for a fresh residual, with `z = M^-1 r` unless the preconditioner is the identity.
 fn restart<V: Real, P: Preconditioner<V> + ?Sized>(
     backend: Backend,
-    rows: &Rows<'_, V>,
+    rows: &Rows<'_>,
     preconditioner: &P,
     r: &mut [V],
     z: &mut [V],

@@ -54,6 +54,9 @@ pub enum SetupError {
     NonFinite { level: usize, row: usize },
     /// A preconditioner option outside its range.
     InvalidOption(&'static str),
+    /// Over several processes: another process's share of the setup failed (its own error
+    /// says why), so this one stops too instead of waiting for it.
+    OtherProcess,
 }
 
 impl fmt::Display for SetupError {
@@ -82,6 +85,9 @@ impl fmt::Display for SetupError {
                 "preconditioner setup: NaN or infinity in row {row} of level {level}"
             ),
             SetupError::InvalidOption(problem) => write!(f, "preconditioner options: {problem}"),
+            SetupError::OtherProcess => {
+                write!(f, "the preconditioner setup failed on another process")
+            }
         }
     }
 }
@@ -90,7 +96,10 @@ impl std::error::Error for SetupError {}
 
 impl From<SetupError> for SolveError {
     fn from(e: SetupError) -> Self {
-        SolveError::Setup(e)
+        match e {
+            SetupError::OtherProcess => SolveError::OtherProcess,
+            e => SolveError::Setup(e),
+        }
     }
 }
 

@@ -9,9 +9,9 @@ mod sgs;
 mod workspace;
 
 pub use cg::{solve, solve_distributed_in, solve_in, CgVectors, SolveOptions, SolveStats};
-pub use distributed::{Distribution, WholeSystem};
+pub use distributed::{refresh_halo, Distribution, HaloValue, WholeSystem};
 pub use error::{SetupError, SolveError};
-pub use multigrid::{Cycle, Multigrid, MultigridOptions, NO_AGGREGATE};
+pub use multigrid::{Cycle, DistributedMultigrid, Multigrid, MultigridOptions, NO_AGGREGATE};
 pub use preconditioner::{Identity, Jacobi, Preconditioner};
 pub use sgs::SymmetricGaussSeidel;
 pub use workspace::{Setup, SolverWorkspace};

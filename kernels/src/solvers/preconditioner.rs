@@ -6,6 +6,7 @@ use rayon::prelude::*;
 use crate::backend::Backend;
 use crate::formats::SparseMatrix;
 use crate::real::{Real, Stored};
+use crate::solvers::distributed::Distribution;
 use crate::vector;
 
 pub trait Preconditioner<V: Real>: Sync {
@@ -30,6 +31,21 @@ pub trait Preconditioner<V: Real>: Sync {
     }
 
     fn name(&self) -> &'static str;
+
+    /// `z = M^-1 r` on this process's rows of a distributed system, `r`'s halo zero (and
+    /// left zero on return). By default the preconditioner acts on the own rows alone: a
+    /// block preconditioner over the processes, symmetric where `M^-1` is. One that spans
+    /// the processes itself ([`crate::DistributedMultigrid`]) overrides this. Returns
+    /// nothing: the caller sums `r . z` over the processes.
+    fn apply_over(
+        &self,
+        backend: Backend,
+        r: &mut [V],
+        z: &mut [V],
+        _distribution: &dyn Distribution,
+    ) {
+        self.apply(backend, r, z);
+    }
 }
 
 /// No preconditioning: plain CG.

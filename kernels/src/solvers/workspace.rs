@@ -26,7 +26,7 @@
 
 use super::cg::{solve_distributed_in, CgVectors};
 use super::distributed::{Distribution, WholeSystem};
-use super::multigrid::{Multigrid, MultigridOptions};
+use super::multigrid::{DistributedMultigrid, Multigrid, MultigridOptions};
 use super::sgs::SymmetricGaussSeidel;
 use super::{
     Identity, Jacobi, Preconditioner, SetupError, SolveError, SolveOptions, SolveStats, SolverKind,
@@ -56,6 +56,8 @@ pub struct SolverWorkspace<V, H = f32> {
     jacobi: Jacobi<V>,
     sgs: SymmetricGaussSeidel<H>,
     multigrid: Multigrid<H>,
+    /// mgcg's hierarchy over several processes.
+    distributed: DistributedMultigrid<H>,
 }
 
 impl<V: Real, H: Native> Default for SolverWorkspace<V, H> {
@@ -70,6 +72,7 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
             vectors: CgVectors::default(),
             jacobi: Jacobi::default(),
             sgs: SymmetricGaussSeidel::default(),
+            distributed: DistributedMultigrid::new(multigrid.clone()),
             multigrid: Multigrid::new(multigrid),
         }
     }
@@ -112,6 +115,20 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
         setup: Setup<'_>,
         a: &M,
     ) -> Result<(), SetupError> {
+        self.prepare_distributed(kind, setup, a, &WholeSystem)
+    }
+
+    /// [`Self::prepare`] for this process's rows of a distributed system; every process
+    /// calls it together. mgcg then builds a [`DistributedMultigrid`], which needs the
+    /// first-level aggregates ([`Setup::Aggregates`]); the other kinds act on each
+    /// process's rows alone.
+    pub fn prepare_distributed<T: Stored<V>, M: SparseMatrix<T>>(
+        &mut self,
+        kind: SolverKind,
+        setup: Setup<'_>,
+        a: &M,
+        distribution: &dyn Distribution,
+    ) -> Result<(), SetupError> {
         match (kind, setup) {
             (SolverKind::Cg, _) => Ok(()),
             (SolverKind::Pcg, _) => {
@@ -119,6 +136,12 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
                 Ok(())
             }
             (SolverKind::SgsPcg, _) => self.sgs.setup(a),
+            (SolverKind::Mgcg, Setup::Aggregates(ids)) if !distribution.is_whole() => {
+                self.distributed.setup(a, ids, distribution)
+            }
+            (SolverKind::Mgcg, _) if !distribution.is_whole() => Err(SetupError::InvalidOption(
+                "mgcg over several processes needs the first-level aggregates",
+            )),
             (SolverKind::Mgcg, Setup::Full) => self.multigrid.setup(a, None),
             (SolverKind::Mgcg, Setup::Aggregates(ids)) => self.multigrid.setup(a, Some(ids)),
             (SolverKind::Mgcg, Setup::Refresh) => self.multigrid.refresh(a),
@@ -139,8 +162,7 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
     }
 
     /// [`Self::solve_prepared`] for this process's rows of a distributed system (see
-    /// [`solve_distributed_in`]): the preconditioner, set up on the local matrix, acts on
-    /// each process's rows alone.
+    /// [`solve_distributed_in`]), after [`Self::prepare_distributed`].
     #[allow(clippy::too_many_arguments)]
     pub fn solve_prepared_distributed<T: Stored<V>, M: SparseMatrix<T>>(
         &mut self,
@@ -149,7 +171,7 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
         a: &M,
         b: &[V],
         x: &mut [V],
-        distribution: &dyn Distribution<V>,
+        distribution: &dyn Distribution,
         options: &SolveOptions,
     ) -> Result<SolveStats, SolveError> {
         // One CG loop per matrix type, whichever the preconditioner: it is applied once an
@@ -158,6 +180,7 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
             SolverKind::Cg => &Identity,
             SolverKind::Pcg => &self.jacobi,
             SolverKind::SgsPcg => &self.sgs,
+            SolverKind::Mgcg if !distribution.is_whole() => &self.distributed,
             SolverKind::Mgcg => &self.multigrid,
         };
         solve_distributed_in(
@@ -174,6 +197,10 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
 
     pub fn multigrid(&self) -> &Multigrid<H> {
         &self.multigrid
+    }
+
+    pub fn distributed_multigrid(&self) -> &DistributedMultigrid<H> {
+        &self.distributed
     }
 
     pub fn sgs(&self) -> &SymmetricGaussSeidel<H> {

@@ -204,9 +204,10 @@ pub fn mpi(options: &MpiOptions) -> Result<(), Error> {
         "\nTargets: two ranks >= 0.8 x the speed of one process with two threads; `mpirun -n \
          1` <= 5 % over the build without the feature (one rank runs the one-process \
          pipeline, so the difference is MPI's start-up; the build without the feature runs the \
-         same code). Over ranks, the multilevel preconditioner acts on each rank's rows and \
-         copies (restricted additive Schwarz), so mgcg takes more iterations than in one \
-         process; Jacobi-PCG takes the same.\n"
+         same code). Over ranks, mgcg's multigrid is distributed (`DistributedMultigrid`: the \
+         fine level by rows, aggregates cut at the ranks, the coarse levels gathered on every \
+         rank), so it is the one-process multigrid up to those cuts; Jacobi-PCG is the same \
+         preconditioner over any ranks.\n"
     );
     md.push_str(&model(&traffic, &speed, speed_particles, speed_steps));
     write_text(&options.out_dir.join("mpi.md"), &md)?;
@@ -274,72 +275,86 @@ fn model(
     let stage_refreshes = 6.0;
     let mg_growth = mg_iterations[2] as f64 / mg_iterations[0].max(1) as f64;
     let one_process_iterations = mg_iterations[0] as f64 / speed_steps as f64;
-    // Block iterations grow with the subdomains across the domain; anchored at the measured
-    // growth from one process to two ranks, taken to grow with R^(1/3) beyond.
-    let model_iterations = one_process_iterations * mg_growth * (ranks / 2.0).cbrt();
+    // The distributed multigrid is the one-process one, whose iterations stay flat in N
+    // (the traffic runs' one process against the speed runs'): held flat in R, at the
+    // measured two-rank ratio.
+    let small_iterations = traffic.first().map_or(f64::NAN, |s| s.cg_iterations_mean);
+    let model_iterations = one_process_iterations * mg_growth;
     let allreduce = 2.0 * ranks.log2() * LATENCY_S;
     // The step outside the solve, and the solve at the model's iterations.
     let unknowns_per_particle = one.unknowns_last as f64 / speed_particles as f64;
+    let own_unknowns = unknowns_per_particle * per_rank;
     let solve_now = unknown_iteration * unknowns_per_particle * one_process_iterations;
     let other = (core_seconds - solve_now).max(0.0) * per_rank;
-    let solve = unknown_iteration * unknowns_per_particle * model_iterations * per_rank;
+    let solve = unknown_iteration * model_iterations * own_unknowns;
     let halo_bytes = stage_refreshes * copies * record + 2.0 * model_iterations * copies * value;
     let halo_messages = 26.0 * (stage_refreshes + 2.0 * model_iterations);
     let halo = halo_bytes / BANDWIDTH_B_PER_S + halo_messages * LATENCY_S;
     let reduce = reductions_per_iteration * model_iterations * allreduce;
     let crossover = reductions_per_iteration * allreduce / unknown_iteration;
+    // As built, every cycle gathers the first coarse level (a row per 2 l0 cube of unknowns,
+    // an eighth of them, in f32) on every rank, and every rank solves it whole.
+    let coarse_rows = ranks * own_unknowns / 8.0;
+    let cycles = model_iterations + 1.0;
+    let gather_bytes = cycles * coarse_rows * 4.0;
+    let gather = gather_bytes / BANDWIDTH_B_PER_S + cycles * ranks.log2() * LATENCY_S;
     let _ = writeln!(
         md,
         "Measured here: at two ranks, {:.1} messages, {:.0} kB and {:.1} reductions per rank \
          and step for {:.1} CG iterations; {reductions_per_iteration:.1} reductions per CG \
-         iteration (the growth of reductions with iterations between rank counts); one core \
-         takes {:.2} us per particle-step (one process, two threads, {speed_particles} \
-         particles); mgcg over two ranks takes {mg_growth:.2} x the iterations of one \
-         process.\n\nAssumed: 1e8 particles on 1,000 ranks of 1e5 particles, each a cube of \
-         own particles ({side:.0} spacings a side) with copies within 3.6 l0 ({copies:.0} \
-         copies, {:.0} % of its own: cubes, i.e. recursive bisection, which this code does not \
-         do yet: its slabs would need 1,000 columns and copy more than they own), 26 \
-         neighbours, {record} bytes per copied particle and {value} per copied row, \
+         iteration; one core takes {:.2} us per particle-step (one process, two threads, \
+         {speed_particles} particles); mgcg over two ranks takes {mg_growth:.2} x the \
+         iterations of one process; in one process mgcg takes {small_iterations:.1} \
+         iterations per step at {} particles and {one_process_iterations:.1} at \
+         {speed_particles}.\n\nAssumed: 1e8 particles on 1,000 ranks of 1e5 particles, each a \
+         cube of own particles ({side:.0} spacings a side) with copies within 3.6 l0 \
+         ({copies:.0} copies, {:.0} % of its own: cubes, i.e. recursive bisection, which this \
+         code does not do yet: its slabs would need 1,000 columns and copy more than they \
+         own), 26 neighbours, {record} bytes per copied particle and {value} per copied row, \
          {stage_refreshes} particle refreshes per step, 2 vector refreshes per CG iteration; \
          InfiniBand at {:.0} us and {:.1} GB/s, allreduce {:.0} us at 1,000 ranks; mgcg \
-         iterations {model_iterations:.0} per step (growing as R^(1/3) from the measured \
-         two-rank figure; the measured 2 -> 4 ranks growth at 30,976 particles is about \
-         that).\n\n| per rank and step | seconds |\n|---|---:|\n| the step outside the \
-         solve ({per_rank:.0} particles) | {other:.3} |\n| the solve \
-         ({model_iterations:.0} iterations of {:.0} unknowns) | {solve:.3} |\n| halo ({:.1} \
-         MB, {halo_messages:.0} messages) | {halo:.3} |\n| global reductions | {reduce:.4} \
-         |\n",
+         iterations {model_iterations:.1} per step, flat in R (its multigrid is the \
+         one-process one, whose iterations are flat in N).\n\n| per rank and step | seconds \
+         |\n|---|---:|\n| the step outside the solve ({per_rank:.0} particles) | {other:.3} \
+         |\n| the solve's own rows ({model_iterations:.1} iterations of {own_unknowns:.0} \
+         unknowns) | {solve:.3} |\n| halo ({:.1} MB, {halo_messages:.0} messages) | \
+         {halo:.3} |\n| global reductions | {reduce:.4} |\n| as built: gathering the first \
+         coarse level, {coarse_rows:.2e} rows, every cycle ({:.0} MB) | {gather:.3} |\n",
         t.messages_per_step,
         t.bytes_per_step / 1e3,
         t.reductions_per_step,
         iterations,
         core_seconds * 1e6,
+        traffic.first().map_or(0, |s| s.particles),
         100.0 * copies / per_rank,
         LATENCY_S * 1e6,
         BANDWIDTH_B_PER_S / 1e9,
         allreduce * 1e6,
-        unknowns_per_particle * per_rank,
         halo_bytes / 1e6,
+        gather_bytes / 1e6,
     );
     let _ = writeln!(
         md,
-        "So at 1e5 particles per rank the work dominates, and within it the solve, whose \
-         iterations the block preconditioner lets grow with the ranks: the copies ({:.0} % \
-         on top of a cube's own particles), the halo traffic and the reductions cost little \
-         beside it. CG's global reductions match one iteration's work at about \
+        "So at 1e5 particles per rank the work dominates, and within it the solve: the copies \
+         ({:.0} % on top of a cube's own particles), the halo traffic and the reductions cost \
+         little beside it. CG's global reductions match one iteration's work at about \
          {crossover:.0} unknowns per rank (an allreduce against the {:.2} us an unknown's \
          iteration takes on one core): they dominate only when strong scaling leaves fewer \
-         unknowns than that to a rank. The multilevel preconditioner cuts the iterations, and \
-         with them the reductions, about {:.0}-fold against Jacobi-PCG in one process; its \
-         block form over ranks gives back part of that ({mg_growth:.2} x at two ranks, and \
-         more as the ranks grow), so at 1,000 ranks the missing piece is a distributed \
-         multigrid (a global coarse level), which would keep the iterations flat at the price \
-         of its own coarse-level reductions; the slabs would also have to become cubes.",
+         unknowns than that to a rank. The multigrid cuts the iterations, and with them the \
+         reductions, about {:.0}-fold against Jacobi-PCG, and over ranks it keeps them \
+         ({mg_growth:.2} x at two ranks). What does not scale as built is its coarse level, \
+         gathered whole on every rank: at 1,000 ranks it has {:.0} times a rank's own rows, \
+         so solving it would cost far more than the rank's own solve, and gathering it takes \
+         the time in the table. Beyond a few nodes the coarse levels must be distributed like \
+         the fine one (aggregates per rank at every level, the same halo refresh), gathering \
+         only a coarsest level of a few thousand rows; then the model's solve, halo and \
+         reductions are what remains. The slabs would also have to become cubes.",
         100.0 * copies / per_rank,
         unknown_iteration * 1e6,
         speed.get(1).map_or(f64::NAN, |(_, _, pcg)| {
             pcg[0].cg_iterations_total as f64 / mg_iterations[0].max(1) as f64
         }),
+        ranks / 8.0,
     );
     md
 }

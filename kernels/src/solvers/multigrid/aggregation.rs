@@ -82,11 +82,27 @@ impl Aggregates {
         Ok(())
     }
 
+    /// Rows -> aggregates of a distributed level: `of_row` holds the global aggregate of
+    /// every local row (own rows and halo copies alike, [`NO_AGGREGATE`] for none), of
+    /// `count` in all; the member lists hold only the first `owned` rows, so each process
+    /// restricts onto its own aggregates while prolongation reaches its copies too.
+    pub(crate) fn set_global(&mut self, of_row: &[u32], owned: usize, count: usize) {
+        self.of_row.clear();
+        self.of_row.extend_from_slice(of_row);
+        self.index_rows(count, owned);
+    }
+
     /// Member lists from `of_row` (a counting sort, rows stay ascending).
     fn index(&mut self, count: usize) {
+        self.index_rows(count, self.of_row.len());
+    }
+
+    /// Member lists of the first `rows` rows only.
+    fn index_rows(&mut self, count: usize, rows: usize) {
+        let of_row = &self.of_row[..rows];
         self.offsets.clear();
         self.offsets.grow_to(count + 1, 0);
-        for &a in &self.of_row {
+        for &a in of_row {
             if a != NO_AGGREGATE {
                 self.offsets[a as usize + 1] += 1;
             }
@@ -96,7 +112,7 @@ impl Aggregates {
         }
         self.members.grow_to(self.offsets[count], 0);
         // Fill from the back, so each aggregate ends up in ascending row order.
-        for (row, &a) in self.of_row.iter().enumerate().rev() {
+        for (row, &a) in of_row.iter().enumerate().rev() {
             if a != NO_AGGREGATE {
                 let end = &mut self.offsets[a as usize + 1];
                 *end -= 1;

@@ -78,7 +78,7 @@ impl<H: Native> Multigrid<H> {
         if let Some((next, rest)) = below.split_first_mut().filter(|_| !last) {
             level.a.spmv(backend, x, r);
             vector::xpay(backend, b, -H::one(), r);
-            restrict(&level.aggregates, r, &mut next.b);
+            restrict(&level.aggregates, 0, r, &mut next.b);
             let coarsest = l + 2 == self.depth;
             if coarsest || self.options.cycle == Cycle::V {
                 let Work { b, x, r, .. } = next;
@@ -93,7 +93,13 @@ impl<H: Native> Multigrid<H> {
     }
 
     /// `w.x ~ A_l^-1 w.b` by two flexible CG steps preconditioned by [`Multigrid::cycle`].
-    fn k_cycle(&self, backend: Backend, l: usize, w: &mut Work<H>, below: &mut [Work<H>]) {
+    pub(super) fn k_cycle(
+        &self,
+        backend: Backend,
+        l: usize,
+        w: &mut Work<H>,
+        below: &mut [Work<H>],
+    ) {
         let Work {
             b,
             x,
@@ -143,21 +149,22 @@ fn positive<H: Real>(v: H) -> bool {
     v > H::zero()
 }
 
-/// `coarse[I] = sum of r over the rows of aggregate I` (`P^T r`).
-fn restrict<H: Real>(aggregates: &Aggregates, r: &[H], coarse: &mut [H]) {
+/// `coarse[I - first] = sum of r over the rows of aggregate I` (`P^T r`) for the aggregates
+/// from `first` on.
+pub(super) fn restrict<H: Real>(aggregates: &Aggregates, first: usize, r: &[H], coarse: &mut [H]) {
     coarse
         .par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(chunk, out)| {
             for (k, o) in out.iter_mut().enumerate() {
-                let members = aggregates.members(chunk * CHUNK + k);
+                let members = aggregates.members(first + chunk * CHUNK + k);
                 *o = members.iter().map(|&i| r[i as usize]).sum();
             }
         });
 }
 
 /// `x += P coarse`: each row receives its aggregate's value.
-fn prolong<H: Real>(aggregates: &Aggregates, coarse: &[H], x: &mut [H]) {
+pub(super) fn prolong<H: Real>(aggregates: &Aggregates, coarse: &[H], x: &mut [H]) {
     x.par_chunks_mut(CHUNK)
         .zip(aggregates.of_row().par_chunks(CHUNK))
         .for_each(|(x, of_row)| {

@@ -20,6 +20,7 @@
 mod aggregation;
 mod coarse;
 mod cycle;
+mod distributed;
 mod galerkin;
 pub(crate) mod level;
 mod scratch;
@@ -28,6 +29,7 @@ mod smoother;
 use std::sync::Mutex;
 
 pub use aggregation::NO_AGGREGATE;
+pub use distributed::DistributedMultigrid;
 
 use crate::backend::Backend;
 use crate::formats::SparseMatrix;
@@ -119,6 +121,9 @@ pub struct Multigrid<H> {
     cholesky: DenseCholesky,
     work: Mutex<Vec<Work<H>>>,
     scratch: SetupScratch<H>,
+    /// Level 0 is the coarse problem of a distributed fine level, solved by a K-cycle like
+    /// any coarse level ([`Multigrid::solve_coarse`]), so it keeps Krylov vectors.
+    below_distributed: bool,
 }
 
 impl<H: Native> Default for Multigrid<H> {
@@ -138,7 +143,37 @@ impl<H: Native> Multigrid<H> {
             cholesky: DenseCholesky::default(),
             work: Mutex::new(Vec::new()),
             scratch: SetupScratch::default(),
+            below_distributed: false,
         }
+    }
+
+    /// The hierarchy below a distributed fine level (see `distributed.rs`).
+    pub(crate) fn below_distributed(options: MultigridOptions) -> Self {
+        Multigrid {
+            below_distributed: true,
+            ..Self::new(options)
+        }
+    }
+
+    /// Levels in use (0 before a setup).
+    pub(crate) fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// `x ~ A_0^-1 b` as the level above would solve it: a K-cycle, or one cycle for a V
+    /// cycle or a single (directly solved) level.
+    pub(crate) fn solve_coarse(&self, backend: Backend, b: &[H], x: &mut [H]) {
+        let mut work = self.work.lock().unwrap_or_else(|e| e.into_inner());
+        let (top, below) = work.split_at_mut(1);
+        let top = &mut top[0];
+        top.b.copy_from_slice(b);
+        if self.depth == 1 || self.options.cycle == Cycle::V {
+            let (b, x, r) = top.top();
+            self.cycle(backend, 0, b, x, r, below);
+        } else {
+            self.k_cycle(backend, 0, top, below);
+        }
+        x.copy_from_slice(&top.x);
     }
 
     pub fn options(&self) -> &MultigridOptions {
@@ -173,6 +208,30 @@ impl<H: Native> Multigrid<H> {
         }
         self.depth = 0;
         self.fine_level(matrix)?;
+        self.coarsen_levels(aggregates)
+    }
+
+    /// Level 0 filled by `fill` (the Galerkin matrix of a distributed fine level, the same on
+    /// every process), then algebraic levels below it, as [`Multigrid::setup`] builds them.
+    pub(crate) fn setup_from(
+        &mut self,
+        fill: impl FnOnce(&mut LevelMatrix<H>),
+    ) -> Result<(), SetupError> {
+        let result = self.check_options().and_then(|()| {
+            if self.levels.is_empty() {
+                self.levels.push(Level::default());
+            }
+            let top = &mut self.levels[0];
+            fill(&mut top.a);
+            top.a.row_sums(0, &mut top.sums)?;
+            self.depth = 1;
+            self.coarsen_levels(None)
+        });
+        self.reset_on_error(result)
+    }
+
+    /// The levels below the first, down to `coarsest_rows` (or until coarsening stalls).
+    fn coarsen_levels(&mut self, aggregates: Option<&[u32]>) -> Result<(), SetupError> {
         loop {
             let l = self.depth - 1;
             let rows = self.levels[l].a.rows();
@@ -352,7 +411,10 @@ impl<H: Native> Multigrid<H> {
         }
         let krylov = self.options.cycle == Cycle::K;
         for (l, w) in work[..self.depth].iter_mut().enumerate() {
-            w.resize(self.levels[l].a.rows(), krylov && l > 0 && l < last);
+            w.resize(
+                self.levels[l].a.rows(),
+                krylov && (l > 0 || self.below_distributed) && l < last,
+            );
         }
         Ok(())
     }

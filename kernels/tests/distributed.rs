@@ -1,0 +1,284 @@
+//! CG and the distributed multigrid over several processes, played by threads that share
+//! memory behind the `Distribution` trait: a water-block matrix is cut into slabs along x,
+//! each "process" holds its rows and copies of the rows they couple to, and every process
+//! must reach the one-process solution. Through the distributed path, one process must give
+//! the one-process multigrid's bits.
+
+use std::sync::{Barrier, Mutex};
+
+use mps_kernels::formats::Sell;
+use mps_kernels::formats::{Format, SparseMatrix};
+use mps_kernels::synthetic::{block_aggregates, SyntheticMatrix as TestMatrix};
+use mps_kernels::{
+    Backend, BuildOptions, Distribution, MultigridOptions, Setup, SolveOptions, SolverKind,
+    SolverWorkspace,
+};
+
+type Matrix = <Sell as Format>::Matrix<f64>;
+
+/// What the threads share: one slot each, and a barrier between writing and reading.
+struct Shared {
+    barrier: Barrier,
+    slots: Mutex<Vec<Vec<u8>>>,
+}
+
+/// One process's rows: own rows first (global ids ascending), then its copies.
+struct Process {
+    global: Vec<usize>,
+    owned: usize,
+    /// For each copy: its owner and its row there.
+    copy_of: Vec<(usize, usize)>,
+}
+
+struct Threads<'a> {
+    me: usize,
+    process: &'a Process,
+    shared: &'a Shared,
+}
+
+impl Threads<'_> {
+    /// Every process's `bytes`, in process order.
+    fn exchange(&self, bytes: &[u8]) -> Vec<Vec<u8>> {
+        self.shared.slots.lock().unwrap()[self.me] = bytes.to_vec();
+        self.shared.barrier.wait();
+        let all = self.shared.slots.lock().unwrap().clone();
+        self.shared.barrier.wait();
+        all
+    }
+
+    fn refresh<T: bytemuck::Pod>(&self, v: &mut [T]) {
+        let own = self.exchange(bytemuck::cast_slice(&v[..self.process.owned]));
+        let size = std::mem::size_of::<T>();
+        for (k, &(owner, row)) in self.process.copy_of.iter().enumerate() {
+            let bytes = &own[owner][row * size..(row + 1) * size];
+            v[self.process.owned + k] = bytemuck::pod_read_unaligned(bytes);
+        }
+    }
+}
+
+impl Distribution for Threads<'_> {
+    fn owned_rows(&self, _rows: usize) -> usize {
+        self.process.owned
+    }
+
+    fn process(&self) -> usize {
+        self.me
+    }
+
+    fn sum(&self, local: f64) -> f64 {
+        let all = self.exchange(&local.to_le_bytes());
+        all.iter()
+            .map(|b| f64::from_le_bytes(b[..8].try_into().unwrap()))
+            .sum()
+    }
+
+    fn refresh_halo_4(&self, v: &mut [u32]) {
+        self.refresh(v);
+    }
+
+    fn refresh_halo_8(&self, v: &mut [u64]) {
+        self.refresh(v);
+    }
+
+    fn all_gather(&self, local: &[u8]) -> Vec<u8> {
+        self.exchange(local).concat()
+    }
+}
+
+/// Slabs of `processes` along x (the splash rows, without a cell, on process 0): each
+/// process's own rows and the copies its rows couple to.
+fn cut(m: &TestMatrix, cells: &[Option<[u32; 3]>], processes: usize) -> Vec<Process> {
+    let nx = cells.iter().flatten().map(|c| c[0] + 1).max().unwrap() as usize;
+    let owner_of = |i: usize| cells[i].map_or(0, |c| c[0] as usize * processes / nx);
+    let mut local_of = vec![0; m.rows()];
+    let mut processes: Vec<Process> = (0..processes)
+        .map(|p| {
+            let global: Vec<usize> = (0..m.rows()).filter(|&i| owner_of(i) == p).collect();
+            for (k, &i) in global.iter().enumerate() {
+                local_of[i] = k;
+            }
+            Process {
+                owned: global.len(),
+                global,
+                copy_of: Vec::new(),
+            }
+        })
+        .collect();
+    for (p, process) in processes.iter_mut().enumerate() {
+        let mut copies: Vec<usize> = process.global[..process.owned]
+            .iter()
+            .flat_map(|&i| m.row(i).iter().map(|&(c, _)| c as usize))
+            .filter(|&j| owner_of(j) != p)
+            .collect();
+        copies.sort_unstable();
+        copies.dedup();
+        process.copy_of = copies.iter().map(|&j| (owner_of(j), local_of[j])).collect();
+        process.global.extend(copies);
+    }
+    processes
+}
+
+/// A process's local matrix: its own rows whole; its copies' rows with the owner's
+/// diagonal and the couplings to rows this process holds.
+fn local_matrix(m: &TestMatrix, process: &Process) -> TestMatrix {
+    let mut local = vec![u32::MAX; m.rows()];
+    for (k, &i) in process.global.iter().enumerate() {
+        local[i] = k as u32;
+    }
+    let mut matrix = TestMatrix {
+        name: "slab",
+        diagonal: Vec::new(),
+        offsets: vec![0],
+        entries: Vec::new(),
+    };
+    for &i in &process.global {
+        matrix.diagonal.push(m.diagonal[i]);
+        let row = m
+            .row(i)
+            .iter()
+            .filter(|&&(c, _)| local[c as usize] != u32::MAX);
+        matrix
+            .entries
+            .extend(row.map(|&(c, v)| (local[c as usize], v)));
+        matrix.offsets.push(matrix.entries.len());
+    }
+    matrix
+}
+
+struct Solution {
+    x: Vec<f64>,
+    iterations: usize,
+}
+
+const TOLERANCE: f64 = 1e-10;
+
+fn options() -> SolveOptions {
+    SolveOptions {
+        tolerance: TOLERANCE,
+        ..SolveOptions::default()
+    }
+}
+
+fn build(m: &TestMatrix) -> Matrix {
+    m.assemble(&BuildOptions::for_backend::<f64>(Backend::detect()))
+        .unwrap()
+}
+
+fn one_process(m: &TestMatrix, aggregates: &[u32], b: &[f64]) -> Solution {
+    let a = build(m);
+    let mut x = vec![0.0; m.rows()];
+    let mut workspace = SolverWorkspace::<f64, f32>::new(MultigridOptions::default());
+    let setup = Setup::Aggregates(aggregates);
+    let backend = Backend::detect();
+    let stats = workspace
+        .solve_with(SolverKind::Mgcg, setup, backend, &a, b, &mut x, &options())
+        .unwrap();
+    Solution {
+        x,
+        iterations: stats.iterations,
+    }
+}
+
+/// Every process solves its rows on its own thread; the solution is put back in global order.
+fn over_processes(m: &TestMatrix, cells: &[Option<[u32; 3]>], p: usize, b: &[f64]) -> Solution {
+    let aggregates = block_aggregates(cells, 2);
+    let processes = cut(m, cells, p);
+    let shared = Shared {
+        barrier: Barrier::new(p),
+        slots: Mutex::new(vec![Vec::new(); p]),
+    };
+    let results: Vec<(Vec<f64>, usize)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = processes
+            .iter()
+            .enumerate()
+            .map(|(me, process)| {
+                let shared = &shared;
+                let aggregates = &aggregates;
+                scope.spawn(move || {
+                    let distribution = Threads {
+                        me,
+                        process,
+                        shared,
+                    };
+                    let a = build(&local_matrix(m, process));
+                    let ids: Vec<u32> = process.global.iter().map(|&i| aggregates[i]).collect();
+                    let b: Vec<f64> = process.global.iter().map(|&i| b[i]).collect();
+                    let mut x = vec![0.0; a.rows()];
+                    let mut workspace =
+                        SolverWorkspace::<f64, f32>::new(MultigridOptions::default());
+                    let (kind, backend) = (SolverKind::Mgcg, Backend::detect());
+                    workspace
+                        .prepare_distributed(kind, Setup::Aggregates(&ids), &a, &distribution)
+                        .unwrap();
+                    let stats = workspace
+                        .solve_prepared_distributed(
+                            kind,
+                            backend,
+                            &a,
+                            &b,
+                            &mut x,
+                            &distribution,
+                            &options(),
+                        )
+                        .unwrap();
+                    (x, stats.iterations)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut x = vec![f64::NAN; m.rows()];
+    for (process, (local, _)) in processes.iter().zip(&results) {
+        for (k, &i) in process.global[..process.owned].iter().enumerate() {
+            x[i] = local[k];
+        }
+    }
+    let iterations = results[0].1;
+    assert!(
+        results.iter().all(|r| r.1 == iterations),
+        "processes disagree"
+    );
+    Solution { x, iterations }
+}
+
+fn water() -> (TestMatrix, Vec<Option<[u32; 3]>>, Vec<f64>) {
+    let (m, cells) = TestMatrix::water_block(18, 12, 11, 5);
+    let b = (0..m.rows()).map(|i| 1.0 + (i % 7) as f64 * 0.1).collect();
+    (m, cells, b)
+}
+
+#[test]
+fn one_process_through_the_distributed_path_gives_the_multigrids_bits() {
+    let (m, cells, b) = water();
+    let whole = one_process(&m, &block_aggregates(&cells, 2), &b);
+    let one = over_processes(&m, &cells, 1, &b);
+    assert_eq!(one.iterations, whole.iterations);
+    assert_eq!(one.x, whole.x);
+}
+
+#[test]
+fn two_and_three_processes_reach_the_one_process_solution() {
+    let (m, cells, b) = water();
+    let whole = one_process(&m, &block_aggregates(&cells, 2), &b);
+    let norm = whole.x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut iterations = vec![("1", whole.iterations)];
+    for p in [2, 3] {
+        let split = over_processes(&m, &cells, p, &b);
+        let diff = split
+            .x
+            .iter()
+            .zip(&whole.x)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        // Both meet ||b - A x|| <= 1e-10 ||b||; the condition number of this block is
+        // far below 1e4, so the solutions agree to 1e-6.
+        assert!(
+            diff <= 1e-6 * norm,
+            "{p} processes: error {:.2e}",
+            diff / norm
+        );
+        iterations.push((if p == 2 { "2" } else { "3" }, split.iterations));
+    }
+    insta::assert_debug_snapshot!(iterations);
+}
