@@ -10,8 +10,8 @@ use mps_kernels::formats::Sell;
 use mps_kernels::formats::{Format, SparseMatrix};
 use mps_kernels::synthetic::{block_aggregates, SyntheticMatrix as TestMatrix};
 use mps_kernels::{
-    Backend, BuildOptions, Distribution, MultigridOptions, Setup, SolveOptions, SolverKind,
-    SolverWorkspace,
+    Backend, BuildOptions, Distribution, MultigridOptions, Setup, SetupError, SolveError,
+    SolveOptions, SolverKind, SolverWorkspace,
 };
 
 type Matrix = <Sell as Format>::Matrix<f64>;
@@ -179,54 +179,77 @@ fn one_process(m: &TestMatrix, aggregates: &[u32], b: &[f64]) -> Solution {
     }
 }
 
-/// Every process solves its rows on its own thread; the solution is put back in global order.
-fn over_processes(m: &TestMatrix, cells: &[Option<[u32; 3]>], p: usize, b: &[f64]) -> Solution {
+/// What each process's solve returned: its rows' solution and iterations, or its error.
+type Outcome = Result<(Vec<f64>, usize), SolveError>;
+
+/// Every process sets up and solves its rows on its own thread. `spoil` makes one process's
+/// first row non-positive-definite, as a broken assembly on one rank would.
+fn solve_on_threads(
+    m: &TestMatrix,
+    cells: &[Option<[u32; 3]>],
+    processes: &[Process],
+    b: &[f64],
+    spoil: Option<usize>,
+) -> Vec<Outcome> {
+    let p = processes.len();
     let aggregates = block_aggregates(cells, 2);
-    let processes = cut(m, cells, p);
     let shared = Shared {
         barrier: Barrier::new(p),
         slots: Mutex::new(vec![Vec::new(); p]),
     };
-    let results: Vec<(Vec<f64>, usize)> = std::thread::scope(|scope| {
+    std::thread::scope(|scope| {
         let handles: Vec<_> = processes
             .iter()
             .enumerate()
             .map(|(me, process)| {
-                let shared = &shared;
-                let aggregates = &aggregates;
-                scope.spawn(move || {
+                let (shared, aggregates) = (&shared, &aggregates);
+                scope.spawn(move || -> Outcome {
                     let distribution = Threads {
                         me,
                         process,
                         shared,
                     };
-                    let a = build(&local_matrix(m, process));
+                    let mut local = local_matrix(m, process);
+                    if spoil == Some(me) {
+                        local.diagonal[0] = -1.0;
+                    }
+                    let a = build(&local);
                     let ids: Vec<u32> = process.global.iter().map(|&i| aggregates[i]).collect();
                     let b: Vec<f64> = process.global.iter().map(|&i| b[i]).collect();
                     let mut x = vec![0.0; a.rows()];
                     let mut workspace =
                         SolverWorkspace::<f64, f32>::new(MultigridOptions::default());
                     let (kind, backend) = (SolverKind::Mgcg, Backend::detect());
-                    workspace
-                        .prepare_distributed(kind, Setup::Aggregates(&ids), &a, &distribution)
-                        .unwrap();
-                    let stats = workspace
-                        .solve_prepared_distributed(
-                            kind,
-                            backend,
-                            &a,
-                            &b,
-                            &mut x,
-                            &distribution,
-                            &options(),
-                        )
-                        .unwrap();
-                    (x, stats.iterations)
+                    workspace.prepare_distributed(
+                        kind,
+                        Setup::Aggregates(&ids),
+                        &a,
+                        &distribution,
+                    )?;
+                    let stats = workspace.solve_prepared_distributed(
+                        kind,
+                        backend,
+                        &a,
+                        &b,
+                        &mut x,
+                        &distribution,
+                        &options(),
+                    )?;
+                    Ok((x, stats.iterations))
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    })
+}
+
+/// The solution over `p` processes, put back in global order.
+fn over_processes(m: &TestMatrix, cells: &[Option<[u32; 3]>], p: usize, b: &[f64]) -> Solution {
+    let processes = cut(m, cells, p);
+    let results: Vec<(Vec<f64>, usize)> = solve_on_threads(m, cells, &processes, b, None)
+        .into_iter()
+        .map(Result::unwrap)
+        .collect();
     let mut x = vec![f64::NAN; m.rows()];
     for (process, (local, _)) in processes.iter().zip(&results) {
         for (k, &i) in process.global[..process.owned].iter().enumerate() {
@@ -281,4 +304,18 @@ fn two_and_three_processes_reach_the_one_process_solution() {
         iterations.push((if p == 2 { "2" } else { "3" }, split.iterations));
     }
     insta::assert_debug_snapshot!(iterations);
+}
+
+#[test]
+fn a_setup_that_fails_on_one_process_fails_on_every_process() {
+    let (m, cells, b) = water();
+    let processes = cut(&m, &cells, 3);
+    let outcomes = solve_on_threads(&m, &cells, &processes, &b, Some(1));
+    let errors: Vec<SolveError> = outcomes.into_iter().map(|o| o.unwrap_err()).collect();
+    assert!(matches!(
+        errors[1],
+        SolveError::Setup(SetupError::NotPositiveDefinite { level: 0, row: 0 })
+    ));
+    assert_eq!(errors[0], SolveError::OtherProcess);
+    assert_eq!(errors[2], SolveError::OtherProcess);
 }

@@ -69,12 +69,16 @@ struct Scratch<H> {
 }
 
 impl<H: Native> DistributedMultigrid<H> {
+    /// `options` as for [`Multigrid`]; `max_levels` counts the fine level.
     pub fn new(options: MultigridOptions) -> Self {
         DistributedMultigrid {
             fine: Level::default(),
             owned: 0,
             own_coarse: 0..0,
-            coarse: Multigrid::below_distributed(options),
+            coarse: Multigrid::below_distributed(MultigridOptions {
+                max_levels: options.max_levels.saturating_sub(1),
+                ..options
+            }),
             ready: false,
             work: Mutex::new(CycleVectors::default()),
             scratch: Scratch::default(),
@@ -135,6 +139,7 @@ impl<H: Native> DistributedMultigrid<H> {
         distribution: &dyn Distribution,
     ) -> Result<(), SetupError> {
         let n = matrix.rows();
+        self.coarse.check_options()?;
         if aggregates.len() != n {
             return Err(SetupError::AggregatesLength {
                 rows: n,
@@ -182,7 +187,7 @@ impl<H: Native> DistributedMultigrid<H> {
     /// builds the levels below alike.
     fn gather_coarse(&mut self, distribution: &dyn Distribution) -> Result<(), SetupError> {
         let total = self.fine.aggregates.count();
-        if total == 0 {
+        if total == 0 || self.coarse.options().max_levels == 0 {
             self.coarse = Multigrid::below_distributed(self.coarse.options().clone());
             return Ok(());
         }

@@ -316,11 +316,12 @@ impl<H: Native> Multigrid<H> {
         (self.depth > 0).then(|| self.levels[0].a.rows())
     }
 
+    /// Below a distributed fine level `max_levels` may be 0: no coarse level at all.
     fn check_options(&self) -> Result<(), SetupError> {
         let o = &self.options;
         let problem = if o.passes == 0 {
             Some("passes must be at least 1")
-        } else if o.max_levels == 0 {
+        } else if o.max_levels == 0 && !self.below_distributed {
             Some("max_levels must be at least 1")
         } else if !(o.smoother_weight > 0.5 && o.smoother_weight.is_finite()) {
             Some("smoother_weight must be above 1/2")
