@@ -199,10 +199,6 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
         &self.multigrid
     }
 
-    pub fn distributed_multigrid(&self) -> &DistributedMultigrid<H> {
-        &self.distributed
-    }
-
     pub fn sgs(&self) -> &SymmetricGaussSeidel<H> {
         &self.sgs
     }

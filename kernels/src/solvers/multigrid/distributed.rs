@@ -117,17 +117,9 @@ impl<H: Native> DistributedMultigrid<H> {
         Ok(())
     }
 
-    /// The coarse levels' sizes, finest first (the same on every process).
-    pub fn coarse_level_rows(&self) -> impl Iterator<Item = usize> + '_ {
-        self.coarse.level_sizes().map(|s| s.rows)
-    }
-
+    /// Rows of the gathered coarse level (0: none).
     fn coarse_rows(&self) -> usize {
-        if self.coarse.depth() == 0 {
-            0
-        } else {
-            self.coarse.level_sizes().next().map_or(0, |s| s.rows)
-        }
+        self.coarse.level_sizes().next().map_or(0, |s| s.rows)
     }
 
     /// The local part of the setup, before any exchange: the fine matrix, its smoother and
