@@ -170,13 +170,6 @@ impl<R: Real> Simulation<R> {
     /// Makes this simulation one rank's share of a run over the ranks of `transport`.
     /// Every rank builds the whole scene, then keeps its slab.
     pub fn distribute(&mut self, transport: Box<dyn Transport>) -> Result<(), String> {
-        if self.scheme.gradient == Gradient::Cmps && transport.size() > 1 {
-            return Err(
-                "the CMPS gradient reads its neighbours' minimum pressures, which the ranks \
-                 do not exchange yet: run it in one process"
-                    .into(),
-            );
-        }
         let domain = self.domain;
         self.set.distribute(&domain, transport)
     }
@@ -524,6 +517,7 @@ impl<R: Real> Simulation<R> {
         let c = self.coefficients;
         let scheme = self.scheme;
         let (set, work) = (&mut self.set, &mut self.work);
+        let cmps = scheme.gradient == Gradient::Cmps;
         progress.times.measure(Phase::Other, || {
             if scheme.gradient == Gradient::Corrected {
                 work.corrections
@@ -531,13 +525,29 @@ impl<R: Real> Simulation<R> {
                         carries_pressure(&scheme, k)
                     });
             }
+            if cmps {
+                pressure_gradient::minimum_pressures(
+                    &set.particles,
+                    &work.pairs,
+                    &scheme,
+                    &mut work.minimum,
+                );
+            }
+        });
+        if let Some(d) = set.decomposition.as_ref().filter(|_| cmps) {
+            // A copy at the halo's edge misses some of its neighbours: its owner's minimum.
+            progress.times.measure(Phase::Exchange, || {
+                d.refresh(&set.particles.id, &mut work.minimum)
+            });
+        }
+        progress.times.measure(Phase::Other, || {
             pressure_gradient::pressure_gradient(
                 &set.particles,
                 &work.pairs,
                 &c,
                 &scheme,
                 &work.corrections,
-                &mut work.minimum,
+                &work.minimum,
                 &mut work.acceleration,
             );
             movement::move_pressure(&mut set.particles, &work.acceleration, c.dt);

@@ -1,6 +1,7 @@
 //! `mpirun -n R mps run` (feature `mpi`) against one process: after 50 steps at
 //! l0 = 0.075 with the solver tolerance at 1e-12, every fluid particle of R = 1, 2 and 3
-//! ranks is within 1e-8 l0 of the one-process run, under both schemes, with the same
+//! ranks is within 1e-8 l0 of the one-process run, under both schemes (and the CMPS
+//! gradient), with the same
 //! particles, fluid and ghosts; the frames are one `.vtu` piece per rank joined by a
 //! `.pvtu`. Bad runs end on every rank with a clear error instead of a hang. Needs `mpirun`
 //! (MPICH's, or any MPI-3.1 one) on PATH; ranks are oversubscribed on small machines.
@@ -61,7 +62,7 @@ const RUN: [&str; 9] = [
     "--threads",
 ];
 
-fn run_args<'a>(scheme: &'a str, out: &'a str) -> Vec<&'a str> {
+fn run_args<'a>(scheme: &'a str, scene: &'a str, out: &'a str) -> Vec<&'a str> {
     let mut args = RUN.to_vec();
     args.extend([
         "1",
@@ -69,16 +70,39 @@ fn run_args<'a>(scheme: &'a str, out: &'a str) -> Vec<&'a str> {
         "50",
         "--scheme",
         scheme,
+        "--scene",
+        scene,
         "--output",
         out,
     ]);
     args
 }
 
-fn equals_one_process(scheme: &str) {
+/// The built-in dam break under `scheme`, with its pressure gradient set to `gradient`
+/// when given (as a scene file in `dir`).
+fn equals_one_process(scheme: &str, gradient: Option<&str>) {
     let dir = tempfile::tempdir().unwrap();
+    let scene = match gradient {
+        None => "dam-break-3d".to_string(),
+        Some(gradient) => {
+            let builtin = mps().args(["scene", "dam-break-3d"]).output().unwrap();
+            let text = String::from_utf8(builtin.stdout).unwrap();
+            let edited = text.replace(
+                "\n[mps]\n",
+                &format!("\n[mps]\ngradient = \"{gradient}\"\n"),
+            );
+            assert_ne!(edited, text, "the scene has an [mps] table");
+            let path = dir.path().join(format!("{gradient}.toml"));
+            std::fs::write(&path, edited).unwrap();
+            path.to_str().unwrap().to_string()
+        }
+    };
+    let label = match gradient {
+        None => scheme.to_string(),
+        Some(g) => format!("{scheme}, {g} gradient"),
+    };
     let one = mps()
-        .args(run_args(scheme, "one"))
+        .args(run_args(scheme, &scene, "one"))
         .args(["--summary", "one.json"])
         .current_dir(dir.path())
         .output()
@@ -93,16 +117,16 @@ fn equals_one_process(scheme: &str) {
     for ranks in [1, 2, 3] {
         let out = format!("r{ranks}");
         let json = format!("r{ranks}.json");
-        let mut args = run_args(scheme, &out);
+        let mut args = run_args(scheme, &scene, &out);
         args.extend(["--summary", &json]);
         let run = mpirun(ranks, &args, dir.path());
         assert!(
             run.status.success(),
-            "{scheme}, {ranks} ranks: {}",
+            "{label}, {ranks} ranks: {}",
             String::from_utf8_lossy(&run.stderr)
         );
         let got = particles(&dir.path().join(&out).join("particles_000050.csv"));
-        assert_eq!(got.len(), reference.len(), "{scheme}, {ranks} ranks");
+        assert_eq!(got.len(), reference.len(), "{label}, {ranks} ranks");
         let mut worst: f64 = 0.0;
         for (id, (kind, x, _)) in &reference {
             let (other_kind, y, _) = &got[id];
@@ -115,13 +139,13 @@ fn equals_one_process(scheme: &str) {
         }
         assert!(
             worst <= POSITION_TOLERANCE,
-            "{scheme}, {ranks} ranks: a fluid particle is {worst:e} l0 off the one-process run"
+            "{label}, {ranks} ranks: a fluid particle is {worst:e} l0 off the one-process run"
         );
         let s = summary(&dir.path().join(&json));
         for key in ["ghosts", "fluid_particles", "particles", "steps"] {
             assert_eq!(
                 s[key], reference_summary[key],
-                "{scheme}, {ranks} ranks: {key}"
+                "{label}, {ranks} ranks: {key}"
             );
         }
         if ranks > 1 {
@@ -140,12 +164,18 @@ fn equals_one_process(scheme: &str) {
 
 #[test]
 fn textbook_ranks_equal_one_process() {
-    equals_one_process("textbook");
+    equals_one_process("textbook", None);
 }
 
 #[test]
 fn improved_ranks_equal_one_process() {
-    equals_one_process("improved");
+    equals_one_process("improved", None);
+}
+
+/// CMPS reads its neighbours' minimum pressures: the copies take their owners'.
+#[test]
+fn cmps_ranks_equal_one_process() {
+    equals_one_process("textbook", Some("cmps"));
 }
 
 /// The over-relaxed source of tests/cli.rs diverges at step 13: under three ranks the
@@ -216,7 +246,7 @@ fn more_ranks_than_slabs_is_a_clear_error() {
 #[test]
 fn per_rank_checkpoints_resume_bit_identically() {
     let dir = tempfile::tempdir().unwrap();
-    let mut args: Vec<&str> = run_args("textbook", "out")
+    let mut args: Vec<&str> = run_args("textbook", "dam-break-3d", "out")
         .into_iter()
         .map(|a| if a == "50" { "30" } else { a })
         .collect();

@@ -14,7 +14,7 @@ use mps::scheme::{Gradient, Laplacian, Scheme};
 use mps::stages::boundary::{classify, Unknowns};
 use mps::stages::corrective::Corrections;
 use mps::stages::pairs::Pairs;
-use mps::stages::pressure_gradient::{carries_pressure, pressure_gradient};
+use mps::stages::pressure_gradient::{carries_pressure, minimum_pressures, pressure_gradient};
 use mps::stages::pressure_system::LaplacianRows;
 use mps::stages::Coefficients;
 
@@ -110,13 +110,16 @@ fn gradient_error(
         });
     }
     let (mut minimum, mut acceleration) = (Vec::new(), Vec::new());
+    if gradient == Gradient::Cmps {
+        minimum_pressures(&l.particles, &l.pairs, &scheme, &mut minimum);
+    }
     pressure_gradient(
         &l.particles,
         &l.pairs,
         &l.c,
         &scheme,
         &corrections,
-        &mut minimum,
+        &minimum,
         &mut acceleration,
     );
     let rho = l.c.density;

@@ -27,8 +27,9 @@ pub fn carries_pressure(scheme: &Scheme, kind: ParticleType) -> bool {
 }
 
 /// `p_hat_i`: the minimum pressure over `i` and its gradient neighbours, for every particle
-/// with neighbours (the CMPS form needs it of the neighbours too).
-fn minimum_pressures<R: Real>(
+/// with neighbours (the CMPS form needs it of the neighbours too, so over several ranks the
+/// copies take their owners' values before [`pressure_gradient`] reads them).
+pub fn minimum_pressures<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
     scheme: &Scheme,
@@ -50,21 +51,17 @@ fn minimum_pressures<R: Real>(
     );
 }
 
-/// The pressure acceleration of every fluid particle into `acceleration`; `minimum` is
-/// scratch for the CMPS form.
+/// The pressure acceleration of every fluid particle into `acceleration`; `minimum` holds
+/// [`minimum_pressures`] for the CMPS form (unread by the others).
 pub fn pressure_gradient<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
     c: &Coefficients<R>,
     scheme: &Scheme,
     corrections: &Corrections<R>,
-    minimum: &mut Vec<R>,
+    minimum: &[R],
     acceleration: &mut Vec<[R; 3]>,
 ) {
-    if scheme.gradient == Gradient::Cmps {
-        minimum_pressures(particles, pairs, scheme, minimum);
-    }
-    let minimum = &*minimum;
     let pos = &particles.position;
     let p = &particles.pressure;
     let scale = -c.gradient / c.density;
