@@ -385,7 +385,7 @@ impl<R: Real> Simulation<R> {
             if let Some(d) = &set.decomposition {
                 share_surface(d, &particles.id, &mut work.unknowns, &mut work.dirichlet);
             }
-            boundary::number_unknowns(particles, &scheme, &mut work.unknowns, copies);
+            boundary::number_unknowns(particles, &work.pairs, &scheme, &mut work.unknowns, copies);
             let rows = &mut work.laplacian;
             rows.rebuild(
                 particles,
@@ -450,6 +450,7 @@ impl<R: Real> Simulation<R> {
                             ids: &set.particles.id,
                             row_of: &work.unknowns.row_of,
                             owned_rows: work.unknowns.owned_rows,
+                            interior_rows: work.unknowns.interior_rows,
                         };
                         solver.solve(&work.b, &mut work.guess, aggregates, &rows)?
                     }

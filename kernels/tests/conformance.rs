@@ -1,6 +1,6 @@
 //! Every registered format x every backend this CPU has x every precision computes the same
-//! `y = A x` as the dense reference; the registry drives it, so a new format is covered by
-//! registering it.
+//! `y = A x` as the dense reference, also as two row ranges; the registry drives it, so a
+//! new format is covered by registering it.
 
 mod common;
 
@@ -58,6 +58,23 @@ fn check_spmv<F: Format, T: Stored<V>, V: Real>(
         assert!(
             bytemuck::cast_slice::<V, u8>(&y) == bytemuck::cast_slice::<V, u8>(&y_t),
             "{} on {backend}: result depends on the thread count",
+            F::NAME
+        );
+    }
+    // Two ranges split where the format allows: the same bits as one product.
+    for at in [m.rows() / 3, m.rows() / 2 + 1] {
+        let split = matrix.range_start(at);
+        assert!(split <= at, "{}: range_start({at}) = {split}", F::NAME);
+        let mut y_split = vec![V::nan(); m.rows()];
+        matrix.spmv_range(backend, &x, &mut y_split, 0..split);
+        assert!(
+            y_split[split..].iter().all(|v| v.is_nan()),
+            "rows past the range written"
+        );
+        matrix.spmv_range(backend, &x, &mut y_split, split..m.rows());
+        assert!(
+            bytemuck::cast_slice::<V, u8>(&y) == bytemuck::cast_slice::<V, u8>(&y_split),
+            "{} on {backend}: rows 0..{split} and {split}.. differ from one product",
             F::NAME
         );
     }

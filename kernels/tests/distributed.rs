@@ -26,6 +26,8 @@ struct Shared {
 struct Process {
     global: Vec<usize>,
     owned: usize,
+    /// The leading own rows that couple to no copy (their product overlaps the exchange).
+    interior: usize,
     /// For each copy: its owner and its row there.
     copy_of: Vec<(usize, usize)>,
 }
@@ -59,6 +61,10 @@ impl Threads<'_> {
 impl Distribution for Threads<'_> {
     fn owned_rows(&self, _rows: usize) -> usize {
         self.process.owned
+    }
+
+    fn interior_rows(&self) -> usize {
+        self.process.interior
     }
 
     fn process(&self) -> usize {
@@ -99,6 +105,7 @@ fn cut(m: &TestMatrix, cells: &[Option<[u32; 3]>], processes: usize) -> Vec<Proc
             }
             Process {
                 owned: global.len(),
+                interior: 0,
                 global,
                 copy_of: Vec::new(),
             }
@@ -113,6 +120,10 @@ fn cut(m: &TestMatrix, cells: &[Option<[u32; 3]>], processes: usize) -> Vec<Proc
         copies.sort_unstable();
         copies.dedup();
         process.copy_of = copies.iter().map(|&j| (owner_of(j), local_of[j])).collect();
+        process.interior = process.global[..process.owned]
+            .iter()
+            .take_while(|&&i| m.row(i).iter().all(|&(c, _)| owner_of(c as usize) == p))
+            .count();
         process.global.extend(copies);
     }
     processes

@@ -430,8 +430,24 @@ impl Decomposition {
         values: &mut [T],
         merge: impl Fn(&mut T, T),
     ) {
+        self.refresh_rows_around(ids, row_of, values, merge, &mut |_| {});
+    }
+
+    /// [`Decomposition::refresh_rows`] with `work` run on `values` (as they were) while the
+    /// owners' entries travel.
+    pub fn refresh_rows_around<T: Pod>(
+        &self,
+        ids: &[u32],
+        row_of: &[u32],
+        values: &mut [T],
+        merge: impl Fn(&mut T, T),
+        work: &mut dyn FnMut(&[T]),
+    ) {
         let row = |i: usize| (row_of[i] != NO_ROW).then_some(row_of[i] as usize);
-        let incoming = self.send_values(ids, |i| row(i).map(|r| values[r]));
+        let outgoing = self.outgoing(ids, |i| row(i).map(|r| values[r]));
+        let incoming = self
+            .transport
+            .exchange_around(outgoing, &mut || work(values));
         self.receive_values(&incoming, |k, v| {
             if let Some(r) = row(k) {
                 merge(&mut values[r], v)
@@ -446,9 +462,13 @@ impl Decomposition {
         ids: &[u32],
         get: impl Fn(usize) -> Option<T>,
     ) -> Vec<Vec<u8>> {
+        self.transport.exchange(self.outgoing(ids, get))
+    }
+
+    /// The messages of [`Decomposition::send_values`], one per rank.
+    fn outgoing<T: Pod>(&self, ids: &[u32], get: impl Fn(usize) -> Option<T>) -> Vec<Vec<u8>> {
         let size = std::mem::size_of::<T>();
-        let outgoing = self
-            .send
+        self.send
             .iter()
             .map(|list| {
                 let mut bytes = Vec::with_capacity(list.len() * (4 + size));
@@ -460,8 +480,7 @@ impl Decomposition {
                 }
                 bytes
             })
-            .collect();
-        self.transport.exchange(outgoing)
+            .collect()
     }
 
     pub fn receive_values<T: Pod>(&self, incoming: &[Vec<u8>], mut put: impl FnMut(usize, T)) {
@@ -484,11 +503,17 @@ pub struct RowDistribution<'a> {
     pub ids: &'a [u32],
     pub row_of: &'a [u32],
     pub owned_rows: usize,
+    /// The own rows without a copy among their columns, numbered first.
+    pub interior_rows: usize,
 }
 
 impl Distribution for RowDistribution<'_> {
     fn owned_rows(&self, _rows: usize) -> usize {
         self.owned_rows
+    }
+
+    fn interior_rows(&self) -> usize {
+        self.interior_rows
     }
 
     fn process(&self) -> usize {
@@ -507,6 +532,18 @@ impl Distribution for RowDistribution<'_> {
     fn refresh_halo_8(&self, v: &mut [u64]) {
         self.decomposition
             .refresh_rows(self.ids, self.row_of, v, |local, owner| *local = owner);
+    }
+
+    fn refresh_halo_4_around(&self, v: &mut [u32], work: &mut dyn FnMut(&[u32])) {
+        let set = |local: &mut u32, owner| *local = owner;
+        self.decomposition
+            .refresh_rows_around(self.ids, self.row_of, v, set, work);
+    }
+
+    fn refresh_halo_8_around(&self, v: &mut [u64], work: &mut dyn FnMut(&[u64])) {
+        let set = |local: &mut u64, owner| *local = owner;
+        self.decomposition
+            .refresh_rows_around(self.ids, self.row_of, v, set, work);
     }
 
     fn all_gather(&self, local: &[u8]) -> Vec<u8> {

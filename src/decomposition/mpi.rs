@@ -4,7 +4,7 @@
 
 use std::cell::Cell;
 
-use mpi::datatype::{Partition, PartitionMut};
+use mpi::datatype::PartitionMut;
 use mpi::environment::Universe;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
@@ -49,6 +49,10 @@ impl MpiTransport {
     }
 }
 
+/// The tag of [`Transport::exchange_around`]'s messages (each exchange completes before the
+/// next, and MPI keeps their order between two ranks).
+const TAG: mpi::Tag = 17;
+
 fn displacements(counts: &[i32]) -> Vec<i32> {
     counts
         .iter()
@@ -91,10 +95,17 @@ impl Transport for MpiTransport {
     }
 
     fn exchange(&self, outgoing: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        self.exchange_around(outgoing, &mut || {})
+    }
+
+    /// The counts go first (one all-to-all); then each non-empty message travels by a
+    /// nonblocking send to its rank alone, and `work` runs until they have arrived.
+    fn exchange_around(&self, outgoing: Vec<Vec<u8>>, work: &mut dyn FnMut()) -> Vec<Vec<u8>> {
+        let me = self.rank();
         let send_counts: Vec<i32> = outgoing.iter().map(|b| b.len() as i32).collect();
         self.count(|t| {
             for (q, b) in outgoing.iter().enumerate() {
-                if !b.is_empty() && q != self.rank() {
+                if !b.is_empty() && q != me {
                     t.messages += 1;
                     t.bytes += b.len() as u64;
                 }
@@ -103,19 +114,29 @@ impl Transport for MpiTransport {
         let mut recv_counts = vec![0i32; self.size()];
         self.world
             .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let send: Vec<u8> = outgoing.concat();
-        let (send_displs, recv_displs) = (displacements(&send_counts), displacements(&recv_counts));
-        let mut recv = vec![0u8; recv_counts.iter().sum::<i32>() as usize];
-        {
-            let partition = Partition::new(&send[..], &send_counts[..], &send_displs[..]);
-            let mut into = PartitionMut::new(&mut recv[..], &recv_counts[..], &recv_displs[..]);
-            self.world.all_to_all_varcount_into(&partition, &mut into);
-        }
-        recv_counts
-            .iter()
-            .zip(&recv_displs)
-            .map(|(&c, &d)| recv[d as usize..(d + c) as usize].to_vec())
-            .collect()
+        let mut incoming: Vec<Vec<u8>> =
+            recv_counts.iter().map(|&c| vec![0u8; c as usize]).collect();
+        incoming[me].clone_from(&outgoing[me]);
+        mpi::request::scope(|scope| {
+            let mut requests = Vec::new();
+            for (q, buf) in incoming.iter_mut().enumerate() {
+                if q != me && !buf.is_empty() {
+                    let from = self.world.process_at_rank(q as i32);
+                    requests.push(from.immediate_receive_into_with_tag(scope, &mut buf[..], TAG));
+                }
+            }
+            for (q, buf) in outgoing.iter().enumerate() {
+                if q != me && !buf.is_empty() {
+                    let to = self.world.process_at_rank(q as i32);
+                    requests.push(to.immediate_send_with_tag(scope, &buf[..], TAG));
+                }
+            }
+            work();
+            for request in requests {
+                request.wait();
+            }
+        });
+        incoming
     }
 
     fn gather(&self, bytes: Vec<u8>) -> Option<Vec<Vec<u8>>> {

@@ -13,6 +13,13 @@ pub trait Transport: Send {
     fn max(&self, value: f64) -> f64;
     /// Sends `outgoing[q]` to rank `q` (empty: nothing) and returns what each rank sent here.
     fn exchange(&self, outgoing: Vec<Vec<u8>>) -> Vec<Vec<u8>>;
+    /// [`Transport::exchange`] with `work` run while the messages travel (no collective
+    /// inside it). By default the exchange completes first.
+    fn exchange_around(&self, outgoing: Vec<Vec<u8>>, work: &mut dyn FnMut()) -> Vec<Vec<u8>> {
+        let incoming = self.exchange(outgoing);
+        work();
+        incoming
+    }
     /// Every rank's `bytes`, on rank 0 (in rank order); `None` on the others.
     fn gather(&self, bytes: Vec<u8>) -> Option<Vec<Vec<u8>>>;
     /// Non-empty messages and their bytes sent by this rank so far (for the scaling model).

@@ -40,8 +40,13 @@ pub struct Unknowns {
     /// Rows of this rank's own particles, numbered first; the rows of copies of other
     /// ranks' particles follow (all rows in one process).
     pub owned_rows: usize,
+    /// The first own rows, those that couple to no copy's row (all rows in one process):
+    /// their product with the matrix needs no halo.
+    pub interior_rows: usize,
     /// Scratch of the numbering: the first row of each block of particles.
     first_row_of_block: Vec<u32>,
+    /// Scratch of the numbering: own particles coupled to a copy's row.
+    edge: Vec<bool>,
 }
 
 impl Unknowns {
@@ -94,7 +99,7 @@ pub fn classify<R: Real>(
     dirichlet: &mut Vec<R>,
 ) {
     mark_surface(particles, pairs, c, scheme, unknowns, dirichlet);
-    number_unknowns(particles, scheme, unknowns, &[]);
+    number_unknowns(particles, pairs, scheme, unknowns, &[]);
 }
 
 /// The first half of [`classify`]: the surface flags, their count and pressures.
@@ -166,9 +171,12 @@ pub fn mark_surface<R: Real>(
 
 /// The second half of [`classify`]: numbers the unknowns in particle order, those of the
 /// particles `copies` marks (copies of other ranks' particles; none if empty) after all
-/// the others, so that a rank's own rows come first.
+/// the others, so that a rank's own rows come first; among the own rows, those coupled to a
+/// copy's row (through the Laplacian `pairs`) come last, so that the others' product with
+/// the matrix can run while the halo travels.
 pub fn number_unknowns<R: Real>(
     particles: &Particles<R>,
+    pairs: &Pairs<R>,
     scheme: &Scheme,
     unknowns: &mut Unknowns,
     copies: &[bool],
@@ -180,13 +188,32 @@ pub fn number_unknowns<R: Real>(
         surface,
         first_row_of_block,
         owned_rows,
+        interior_rows,
+        edge,
         ..
     } = unknowns;
     let is_row = |i: usize| takes_part(scheme, particles.kind[i]) && !surface[i];
     let is_copy = |i: usize| copies.get(i).copied().unwrap_or(false);
+    edge.clear();
+    if !copies.is_empty() {
+        edge.par_extend((0..n).into_par_iter().map(|i| {
+            is_row(i)
+                && !is_copy(i)
+                && pairs.laplacian(i).iter().any(|pair| {
+                    let j = pair.j as usize;
+                    is_copy(j) && is_row(j)
+                })
+        }));
+    }
+    let is_edge = |i: usize| edge.get(i).copied().unwrap_or(false);
     number_rows(first_row_of_block, row_of, particle_of_row, n, |i| {
-        is_row(i) && !is_copy(i)
+        is_row(i) && !is_copy(i) && !is_edge(i)
     });
+    *interior_rows = particle_of_row.len();
+    for i in (0..n).filter(|&i| is_edge(i)) {
+        row_of[i] = particle_of_row.len() as u32;
+        particle_of_row.push(i as u32);
+    }
     *owned_rows = particle_of_row.len();
     for i in (0..n).filter(|&i| is_row(i) && is_copy(i)) {
         row_of[i] = particle_of_row.len() as u32;

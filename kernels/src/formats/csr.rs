@@ -1,5 +1,7 @@
 //! Compressed sparse rows, each row stored diagonal first (so the diagonal needs no search).
 
+use std::ops::Range;
+
 use crate::grow::Grow;
 use rayon::prelude::*;
 
@@ -112,11 +114,11 @@ impl<T: Real> SparseMatrix<T> for CsrMatrix<T> {
         copy_entries(unpadded(row, v[0], slots), cols, vals)
     }
 
-    fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
+    fn spmv_range<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V], rows: Range<usize>)
     where
         T: Stored<V>,
     {
         assert_eq!(y.len(), self.rows(), "spmv: y has the wrong length");
-        spmv_rows(backend, self, x, y);
+        spmv_rows(backend, self, x, y, rows);
     }
 }

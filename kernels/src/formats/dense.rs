@@ -1,5 +1,7 @@
 //! Dense N x N storage: the paper's baseline. Refuses sizes that would not fit in memory.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use super::builder::{copy_entries, unpadded, Scratch};
@@ -94,11 +96,11 @@ impl<T: Real> SparseMatrix<T> for DenseMatrix<T> {
         copy_entries(unpadded(row, values[row], slots), cols, vals)
     }
 
-    fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
+    fn spmv_range<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V], rows: Range<usize>)
     where
         T: Stored<V>,
     {
         assert_eq!(y.len(), self.n, "spmv: y has the wrong length");
-        spmv_rows(backend, self, x, y);
+        spmv_rows(backend, self, x, y, rows);
     }
 }

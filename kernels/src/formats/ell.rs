@@ -2,6 +2,8 @@
 //! diagonal kept at its column-ordered place, and an index array saying where it sits.
 //! Also the row-major storage that extended ELL shares.
 
+use std::ops::Range;
+
 use crate::grow::Grow;
 use rayon::prelude::*;
 
@@ -195,11 +197,11 @@ impl<T: Real> SparseMatrix<T> for EllMatrix<T> {
             .copy_row(row, self.diagonal_index[row] as usize, cols, vals)
     }
 
-    fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
+    fn spmv_range<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V], rows: Range<usize>)
     where
         T: Stored<V>,
     {
         assert_eq!(y.len(), self.rows(), "spmv: y has the wrong length");
-        spmv_rows(backend, &self.storage, x, y);
+        spmv_rows(backend, &self.storage, x, y, rows);
     }
 }

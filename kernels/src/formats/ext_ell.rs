@@ -1,6 +1,8 @@
 //! Extended ELL (Saito & Yoshida): ELL whose diagonal is always slot 0 of its row, so there is
 //! no diagonal-index array (N x 4 bytes saved) and the assembly never searches for it.
 
+use std::ops::Range;
+
 use super::ell::EllStorage;
 use super::{BuildOptions, Format, FormatError, MemoryFootprint, RowLayout, RowWriter, SparseMatrix};
 use super::row_kernel::spmv_rows;
@@ -62,11 +64,11 @@ impl<T: Real> SparseMatrix<T> for ExtEllMatrix<T> {
         self.storage.copy_row(row, 0, cols, vals)
     }
 
-    fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
+    fn spmv_range<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V], rows: Range<usize>)
     where
         T: Stored<V>,
     {
         assert_eq!(y.len(), self.rows(), "spmv: y has the wrong length");
-        spmv_rows(backend, &self.storage, x, y);
+        spmv_rows(backend, &self.storage, x, y, rows);
     }
 }

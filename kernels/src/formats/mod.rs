@@ -5,6 +5,8 @@
 //! `register_formats!` below. The conformance tests, the benchmarks and the CLI iterate the
 //! registry, so they pick it up with no further edits.
 
+use std::ops::Range;
+
 use std::fmt;
 
 use crate::backend::Backend;
@@ -175,7 +177,24 @@ pub trait SparseMatrix<T: Real>: Sized + Send + Sync {
     /// `y = A x`, parallel over rows or slices, SIMD inside.
     fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
     where
+        T: Stored<V>,
+    {
+        self.spmv_range(backend, x, y, 0..self.rows());
+    }
+
+    /// Rows `rows` of `y = A x`, the rest of `y` untouched: over several processes the
+    /// interior rows run while the halo of `x` travels, the edge rows once it has arrived.
+    /// `rows.start` must be a [`SparseMatrix::range_start`], and `rows.end` one too or the
+    /// row count.
+    fn spmv_range<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V], rows: Range<usize>)
+    where
         T: Stored<V>;
+
+    /// The row at or before `row` where a range of [`SparseMatrix::spmv_range`] may start:
+    /// `row` itself, or the start of its block in a format that computes rows in blocks.
+    fn range_start(&self, row: usize) -> usize {
+        row.min(self.rows())
+    }
 }
 
 /// A storage layout: a name and a matrix type for each precision.

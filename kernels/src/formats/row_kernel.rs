@@ -1,6 +1,8 @@
 //! Row-at-a-time SpMV kernels shared by the row-major formats (dense, CSR, ELL, extended ELL).
 
 use pulp::{Simd, WithSimd};
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use crate::backend::Backend;
@@ -99,19 +101,30 @@ impl<T: Stored<V>, V: Real, R: RowSource<T>> WithSimd for Rows<'_, T, V, R> {
     }
 }
 
-/// `y = A x` for a row-major format, parallel over blocks of rows.
-pub(crate) fn spmv_rows<T, V, R>(backend: Backend, rows: &R, x: &[V], y: &mut [V])
-where
+/// Rows `range` of `y = A x` for a row-major format, parallel over blocks of rows.
+pub(crate) fn spmv_rows<T, V, R>(
+    backend: Backend,
+    rows: &R,
+    x: &[V],
+    y: &mut [V],
+    range: Range<usize>,
+) where
     T: Stored<V>,
     V: Real,
     R: RowSource<T>,
 {
     assert_eq!(x.len(), y.len(), "spmv: x and y lengths differ");
-    y.par_chunks_mut(ROWS_PER_TASK)
+    assert!(
+        range.end <= y.len(),
+        "spmv: rows {range:?} beyond the matrix"
+    );
+    let first = range.start;
+    y[range]
+        .par_chunks_mut(ROWS_PER_TASK)
         .enumerate()
         .for_each(|(task, y)| {
             backend.run(Rows {
-                first_row: task * ROWS_PER_TASK,
+                first_row: first + task * ROWS_PER_TASK,
                 rows,
                 x,
                 y,

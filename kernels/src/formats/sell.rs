@@ -6,6 +6,8 @@
 //! diagonal, as in extended ELL. Sorting never moves a row out of its window, so windows
 //! are independent parallel tasks writing disjoint parts of y.
 
+use std::ops::Range;
+
 use crate::grow::Grow;
 use pulp::{Simd, WithSimd};
 use rayon::prelude::*;
@@ -232,7 +234,7 @@ impl<T: Real> SparseMatrix<T> for SellMatrix<T> {
         copy_entries(unpadded(row, self.vals[at(0)], slots), cols, vals)
     }
 
-    fn spmv<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V])
+    fn spmv_range<V: Real>(&self, backend: Backend, x: &[V], y: &mut [V], rows: Range<usize>)
     where
         T: Stored<V>,
     {
@@ -240,16 +242,29 @@ impl<T: Real> SparseMatrix<T> for SellMatrix<T> {
             x.len() == self.rows && y.len() == self.rows,
             "spmv: x or y has the wrong length"
         );
-        y.par_chunks_mut(self.sigma)
+        // A sorting window's rows are computed together: ranges start at windows.
+        assert!(
+            rows.start % self.sigma == 0
+                && (rows.end % self.sigma == 0 || rows.end == self.rows)
+                && rows.end <= self.rows,
+            "spmv: rows {rows:?} do not start and end at sorting windows"
+        );
+        let first_window = rows.start / self.sigma;
+        y[rows]
+            .par_chunks_mut(self.sigma)
             .enumerate()
             .for_each(|(window, y)| {
                 backend.run(SellWindow {
                     matrix: self,
-                    first_slice: window * self.sigma / self.c,
+                    first_slice: (first_window + window) * self.sigma / self.c,
                     x,
                     y,
                 })
             });
+    }
+
+    fn range_start(&self, row: usize) -> usize {
+        row.min(self.rows) / self.sigma * self.sigma
     }
 }
 

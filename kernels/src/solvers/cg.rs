@@ -9,13 +9,14 @@
 //! Over several processes ([`solve_distributed_in`]) every vector operation runs over the
 //! own rows, every dot product is summed over the processes, and every decision is taken on
 //! those global values, so all processes iterate alike; the preconditioner acts on each
-//! process's rows alone (a block preconditioner) unless it spans the processes itself.
+//! process's rows alone (a block preconditioner) unless it spans the processes itself. The
+//! product of the interior rows runs while the halo of `p` travels.
 
 use crate::backend::Backend;
 use crate::formats::SparseMatrix;
 use crate::grow::Grow;
 use crate::real::{Real, Stored};
-use crate::solvers::distributed::{refresh_halo, Distribution, WholeSystem};
+use crate::solvers::distributed::{refresh_halo, refresh_halo_around, Distribution, WholeSystem};
 use crate::solvers::{Preconditioner, SolveError};
 use crate::vector;
 
@@ -109,6 +110,30 @@ where
     vector::xpay(backend, &b[..o], -V::one(), &mut r[..o]);
     r[o..].fill(V::zero());
     rows.dot(backend, r, r).sqrt()
+}
+
+/// `q = A p` with the halo of `p` refreshed: the interior rows' product runs while the halo
+/// travels, the edge rows' once it has arrived; each row's sum is the one of a single product.
+fn product<T, V, M>(
+    backend: Backend,
+    a: &M,
+    distribution: &dyn Distribution,
+    p: &mut [V],
+    q: &mut [V],
+) where
+    T: Stored<V>,
+    V: Real,
+    M: SparseMatrix<T>,
+{
+    if distribution.is_whole() {
+        a.spmv(backend, p, q);
+        return;
+    }
+    let split = a.range_start(distribution.interior_rows());
+    refresh_halo_around(distribution, p, &mut |p| {
+        a.spmv_range(backend, p, q, 0..split)
+    });
+    a.spmv_range(backend, p, q, split..a.rows());
 }
 
 /// The four CG vectors, kept between solves so that a time loop allocates them once.
@@ -260,8 +285,7 @@ where
 
     for iteration in 1..=options.max_iterations {
         stats.iterations = iteration;
-        refresh_halo(distribution, p);
-        a.spmv(backend, p, q);
+        product(backend, a, distribution, p, q);
         let curvature = rows.dot(backend, p, q);
         if !curvature.is_finite() {
             return Err(SolveError::NonFinite {

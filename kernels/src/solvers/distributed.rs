@@ -15,6 +15,11 @@ use bytemuck::Pod;
 pub trait Distribution {
     /// Rows this process owns: the first `owned_rows` of every vector.
     fn owned_rows(&self, rows: usize) -> usize;
+    /// The own rows that couple to no halo row, numbered first: their product with the
+    /// matrix runs while the halo travels. 0 (the default): none is known to.
+    fn interior_rows(&self) -> usize {
+        0
+    }
     /// This process's place among them, from 0 (the order of [`Distribution::all_gather`]).
     fn process(&self) -> usize;
     /// `local` summed over every process, in an order that does not depend on timing.
@@ -23,6 +28,18 @@ pub trait Distribution {
     fn refresh_halo_4(&self, v: &mut [u32]);
     /// As [`Distribution::refresh_halo_4`], for 8-byte values.
     fn refresh_halo_8(&self, v: &mut [u64]);
+    /// [`Distribution::refresh_halo_4`] with `work` run on `v` while the halo travels (`v`'s
+    /// halo as it was; the new one is written after `work`). By default `work` runs first
+    /// and nothing overlaps.
+    fn refresh_halo_4_around(&self, v: &mut [u32], work: &mut dyn FnMut(&[u32])) {
+        work(v);
+        self.refresh_halo_4(v);
+    }
+    /// As [`Distribution::refresh_halo_4_around`], for 8-byte values.
+    fn refresh_halo_8_around(&self, v: &mut [u64], work: &mut dyn FnMut(&[u64])) {
+        work(v);
+        self.refresh_halo_8(v);
+    }
     /// Every process's `local` bytes joined in process order (the same on every process).
     fn all_gather(&self, local: &[u8]) -> Vec<u8>;
     /// One process with every row: what [`WholeSystem`] is.
@@ -35,25 +52,54 @@ pub trait Distribution {
 pub trait HaloValue: Pod {
     /// The halo entries of `v` from their owners.
     fn refresh(distribution: &dyn Distribution, v: &mut [Self]);
+    /// The same, with `work` run on `v` while the halo travels.
+    fn refresh_around(
+        distribution: &dyn Distribution,
+        v: &mut [Self],
+        work: &mut dyn FnMut(&[Self]),
+    );
 }
 
 macro_rules! halo_value {
-    ($method:ident: $($t:ty),*) => {$(
+    ($method:ident, $around:ident: $($t:ty),*) => {$(
         impl HaloValue for $t {
             fn refresh(distribution: &dyn Distribution, v: &mut [Self]) {
                 if !distribution.is_whole() {
                     distribution.$method(bytemuck::cast_slice_mut(v));
                 }
             }
+
+            fn refresh_around(
+                distribution: &dyn Distribution,
+                v: &mut [Self],
+                work: &mut dyn FnMut(&[Self]),
+            ) {
+                if distribution.is_whole() {
+                    work(v);
+                } else {
+                    let words = bytemuck::cast_slice_mut(v);
+                    distribution.$around(words, &mut |words| work(bytemuck::cast_slice(words)));
+                }
+            }
         }
     )*};
 }
-halo_value!(refresh_halo_4: u32, f32);
-halo_value!(refresh_halo_8: u64, f64);
+halo_value!(refresh_halo_4, refresh_halo_4_around: u32, f32);
+halo_value!(refresh_halo_8, refresh_halo_8_around: u64, f64);
 
 /// The halo entries of `v` from their owners.
 pub fn refresh_halo<T: HaloValue>(distribution: &dyn Distribution, v: &mut [T]) {
     T::refresh(distribution, v);
+}
+
+/// The halo entries of `v` from their owners, with `work` run on `v` (its old halo) while
+/// they travel.
+pub fn refresh_halo_around<T: HaloValue>(
+    distribution: &dyn Distribution,
+    v: &mut [T],
+    work: &mut dyn FnMut(&[T]),
+) {
+    T::refresh_around(distribution, v, work);
 }
 
 /// The whole system in one process.

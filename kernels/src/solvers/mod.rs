@@ -9,7 +9,7 @@ mod sgs;
 mod workspace;
 
 pub use cg::{solve, solve_distributed_in, solve_in, CgVectors, SolveOptions, SolveStats};
-pub use distributed::{refresh_halo, Distribution, HaloValue, WholeSystem};
+pub use distributed::{refresh_halo, refresh_halo_around, Distribution, HaloValue, WholeSystem};
 pub use error::{SetupError, SolveError};
 pub use multigrid::{Cycle, DistributedMultigrid, Multigrid, MultigridOptions, NO_AGGREGATE};
 pub use preconditioner::{Identity, Jacobi, Preconditioner};

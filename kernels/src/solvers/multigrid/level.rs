@@ -55,7 +55,7 @@ impl<H: Native> LevelMatrix<H> {
     }
 
     pub(crate) fn spmv(&self, backend: Backend, x: &[H], y: &mut [H]) {
-        spmv_rows(backend, self, x, y);
+        spmv_rows(backend, self, x, y, 0..y.len());
     }
 
     /// Sizes the matrix for `rows` rows whose lengths `length(row)` gives (computed in
