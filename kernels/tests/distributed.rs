@@ -78,11 +78,13 @@ impl Distribution for Threads<'_> {
             .sum()
     }
 
-    fn refresh_halo_4(&self, v: &mut [u32]) {
+    fn refresh_halo_4(&self, v: &mut [u32], during: &mut dyn FnMut(&[u32])) {
+        during(v);
         self.refresh(v);
     }
 
-    fn refresh_halo_8(&self, v: &mut [u64]) {
+    fn refresh_halo_8(&self, v: &mut [u64], during: &mut dyn FnMut(&[u64])) {
+        during(v);
         self.refresh(v);
     }
 

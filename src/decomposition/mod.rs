@@ -524,26 +524,16 @@ impl Distribution for RowDistribution<'_> {
         transport::sum(self.decomposition.transport(), local)
     }
 
-    fn refresh_halo_4(&self, v: &mut [u32]) {
-        self.decomposition
-            .refresh_rows(self.ids, self.row_of, v, |local, owner| *local = owner);
-    }
-
-    fn refresh_halo_8(&self, v: &mut [u64]) {
-        self.decomposition
-            .refresh_rows(self.ids, self.row_of, v, |local, owner| *local = owner);
-    }
-
-    fn refresh_halo_4_around(&self, v: &mut [u32], work: &mut dyn FnMut(&[u32])) {
+    fn refresh_halo_4(&self, v: &mut [u32], during: &mut dyn FnMut(&[u32])) {
         let set = |local: &mut u32, owner| *local = owner;
         self.decomposition
-            .refresh_rows_around(self.ids, self.row_of, v, set, work);
+            .refresh_rows_around(self.ids, self.row_of, v, set, during);
     }
 
-    fn refresh_halo_8_around(&self, v: &mut [u64], work: &mut dyn FnMut(&[u64])) {
+    fn refresh_halo_8(&self, v: &mut [u64], during: &mut dyn FnMut(&[u64])) {
         let set = |local: &mut u64, owner| *local = owner;
         self.decomposition
-            .refresh_rows_around(self.ids, self.row_of, v, set, work);
+            .refresh_rows_around(self.ids, self.row_of, v, set, during);
     }
 
     fn all_gather(&self, local: &[u8]) -> Vec<u8> {

@@ -24,22 +24,12 @@ pub trait Distribution {
     fn process(&self) -> usize;
     /// `local` summed over every process, in an order that does not depend on timing.
     fn sum(&self, local: f64) -> f64;
-    /// The halo entries of `v` (those after the own rows) from their owners, 4-byte values.
-    fn refresh_halo_4(&self, v: &mut [u32]);
+    /// The halo entries of `v` (those after the own rows) from their owners, 4-byte values,
+    /// with `during` run on `v` while they travel (`v`'s halo as it was; the new one is
+    /// written after `during` returns).
+    fn refresh_halo_4(&self, v: &mut [u32], during: &mut dyn FnMut(&[u32]));
     /// As [`Distribution::refresh_halo_4`], for 8-byte values.
-    fn refresh_halo_8(&self, v: &mut [u64]);
-    /// [`Distribution::refresh_halo_4`] with `work` run on `v` while the halo travels (`v`'s
-    /// halo as it was; the new one is written after `work`). By default `work` runs first
-    /// and nothing overlaps.
-    fn refresh_halo_4_around(&self, v: &mut [u32], work: &mut dyn FnMut(&[u32])) {
-        work(v);
-        self.refresh_halo_4(v);
-    }
-    /// As [`Distribution::refresh_halo_4_around`], for 8-byte values.
-    fn refresh_halo_8_around(&self, v: &mut [u64], work: &mut dyn FnMut(&[u64])) {
-        work(v);
-        self.refresh_halo_8(v);
-    }
+    fn refresh_halo_8(&self, v: &mut [u64], during: &mut dyn FnMut(&[u64]));
     /// Every process's `local` bytes joined in process order (the same on every process).
     fn all_gather(&self, local: &[u8]) -> Vec<u8>;
     /// One process with every row: what [`WholeSystem`] is.
@@ -50,56 +40,40 @@ pub trait Distribution {
 
 /// A value whose halo entries can be refreshed: one of 4 or 8 bytes.
 pub trait HaloValue: Pod {
-    /// The halo entries of `v` from their owners.
-    fn refresh(distribution: &dyn Distribution, v: &mut [Self]);
-    /// The same, with `work` run on `v` while the halo travels.
-    fn refresh_around(
-        distribution: &dyn Distribution,
-        v: &mut [Self],
-        work: &mut dyn FnMut(&[Self]),
-    );
+    /// The halo entries of `v` from their owners, with `during` run on `v` while they travel.
+    fn refresh(distribution: &dyn Distribution, v: &mut [Self], during: &mut dyn FnMut(&[Self]));
 }
 
 macro_rules! halo_value {
-    ($method:ident, $around:ident: $($t:ty),*) => {$(
+    ($method:ident: $($t:ty),*) => {$(
         impl HaloValue for $t {
-            fn refresh(distribution: &dyn Distribution, v: &mut [Self]) {
-                if !distribution.is_whole() {
-                    distribution.$method(bytemuck::cast_slice_mut(v));
-                }
-            }
-
-            fn refresh_around(
+            fn refresh(
                 distribution: &dyn Distribution,
                 v: &mut [Self],
-                work: &mut dyn FnMut(&[Self]),
+                during: &mut dyn FnMut(&[Self]),
             ) {
-                if distribution.is_whole() {
-                    work(v);
-                } else {
-                    let words = bytemuck::cast_slice_mut(v);
-                    distribution.$around(words, &mut |words| work(bytemuck::cast_slice(words)));
-                }
+                let words = bytemuck::cast_slice_mut(v);
+                distribution.$method(words, &mut |words| during(bytemuck::cast_slice(words)));
             }
         }
     )*};
 }
-halo_value!(refresh_halo_4, refresh_halo_4_around: u32, f32);
-halo_value!(refresh_halo_8, refresh_halo_8_around: u64, f64);
+halo_value!(refresh_halo_4: u32, f32);
+halo_value!(refresh_halo_8: u64, f64);
 
 /// The halo entries of `v` from their owners.
 pub fn refresh_halo<T: HaloValue>(distribution: &dyn Distribution, v: &mut [T]) {
-    T::refresh(distribution, v);
+    T::refresh(distribution, v, &mut |_| {});
 }
 
-/// The halo entries of `v` from their owners, with `work` run on `v` (its old halo) while
+/// The halo entries of `v` from their owners, with `during` run on `v` (its old halo) while
 /// they travel.
 pub fn refresh_halo_around<T: HaloValue>(
     distribution: &dyn Distribution,
     v: &mut [T],
-    work: &mut dyn FnMut(&[T]),
+    during: &mut dyn FnMut(&[T]),
 ) {
-    T::refresh_around(distribution, v, work);
+    T::refresh(distribution, v, during);
 }
 
 /// The whole system in one process.
@@ -119,9 +93,13 @@ impl Distribution for WholeSystem {
         local
     }
 
-    fn refresh_halo_4(&self, _: &mut [u32]) {}
+    fn refresh_halo_4(&self, v: &mut [u32], during: &mut dyn FnMut(&[u32])) {
+        during(v);
+    }
 
-    fn refresh_halo_8(&self, _: &mut [u64]) {}
+    fn refresh_halo_8(&self, v: &mut [u64], during: &mut dyn FnMut(&[u64])) {
+        during(v);
+    }
 
     fn all_gather(&self, local: &[u8]) -> Vec<u8> {
         local.to_vec()

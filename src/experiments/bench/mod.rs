@@ -94,6 +94,17 @@ pub fn run_args(settings: &Settings, particles: usize, steps: usize) -> Vec<Stri
     args
 }
 
+/// The median of `v` (the mean of the middle two for an even count); NaN if empty.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => v[n / 2],
+        _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
 /// `value` scaled from `steps` to [`FULL_STEPS`]: the figure and whether it is extrapolated.
 pub fn scaled(value: f64, steps: usize) -> f64 {
     value * FULL_STEPS as f64 / steps.max(1) as f64

@@ -10,6 +10,7 @@ use mps_kernels::Backend;
 use serde_json::json;
 
 use crate::error::Error;
+use crate::experiments::bench::median;
 use crate::experiments::fresh_process::run_summary_under;
 use crate::experiments::pages::{scratch_dir, write_json, write_text, Machine};
 use crate::output::summary::Summary;
@@ -64,16 +65,6 @@ fn run_args(
 
 fn mpirun(ranks: usize) -> Vec<String> {
     vec!["mpirun".into(), "-n".into(), ranks.to_string()]
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 pub fn mpi(options: &MpiOptions) -> Result<(), Error> {

@@ -16,6 +16,7 @@ use mps_kernels::{
 };
 
 use crate::error::Error;
+use crate::experiments::bench::median;
 use crate::experiments::pages::{write_json, write_text, Machine};
 
 #[derive(Clone, Debug)]
@@ -67,11 +68,6 @@ struct Row {
     refresh: Option<f64>,
     solve: f64,
     levels: String,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 struct Config<'a> {
