@@ -1,7 +1,7 @@
 //! The MPS operators a run uses, one choice per stage: the textbook code's (Koshizuka, Shibata
 //! & Murotani 2014) or the improved ones of the later literature. A scene picks a preset with
 //! `[mps] scheme = "textbook" | "improved"` and may override single operators (`source`,
-//! `gradient`, `laplacian`, `surface`, `walls`, `negative_pressure`, `regularisation`,
+//! `gradient`, `laplacian`, `surface`, `walls`, `wall_velocity`, `negative_pressure`, `regularisation`,
 //! `surface_pressure`, `collision_model`). docs/schemes.md gives each option's paper and equation.
 
 use std::fmt;
@@ -128,6 +128,21 @@ named_options!(
 );
 
 named_options!(
+    /// What the velocity terms of the source (the divergence, `Dn/Dt`) take for wall and dummy
+    /// neighbours.
+    WallVelocity {
+        /// Their own velocity, zero: a fluid particle moving into a wall compresses its
+        /// neighbourhood, as its number density says.
+        Rest = "rest",
+        /// Nothing: they are left out of the sums, as if they moved with the particle. With
+        /// hydrostatic walls this leaves a wall-normal motion of the wall-adjacent fluid that
+        /// the divergence does not see and the number density does, which grew by about
+        /// 0.3 % a step in still water (docs/schemes.md).
+        Ignored = "ignored",
+    }
+);
+
+named_options!(
     /// What happens to negative pressures after the solve.
     NegativePressure {
         /// Set to zero (textbook).
@@ -204,6 +219,7 @@ pub struct Scheme {
     pub laplacian: Laplacian,
     pub surface: Surface,
     pub walls: Walls,
+    pub wall_velocity: WallVelocity,
     pub negative_pressure: NegativePressure,
     pub regularisation: Regularisation,
     pub surface_pressure: SurfacePressure,
@@ -217,6 +233,7 @@ impl Scheme {
         laplacian: Laplacian::Textbook,
         surface: Surface::Density,
         walls: Walls::Solved,
+        wall_velocity: WallVelocity::Rest,
         negative_pressure: NegativePressure::Clamp,
         regularisation: Regularisation::None,
         surface_pressure: SurfacePressure::Zero,
@@ -230,6 +247,7 @@ impl Scheme {
         laplacian: Laplacian::Textbook,
         surface: Surface::Distribution,
         walls: Walls::Hydrostatic,
+        wall_velocity: WallVelocity::Rest,
         negative_pressure: NegativePressure::Bounded,
         regularisation: Regularisation::Shifting,
         surface_pressure: SurfacePressure::HalfSpacing,
@@ -256,13 +274,14 @@ impl Scheme {
         } else {
             let n = SchemeNames::from(*self);
             format!(
-                "source {}, gradient {}, laplacian {}, surface {}, walls {}, negative \
-                 pressure {}, regularisation {}, surface pressure {}, collision {}",
+                "source {}, gradient {}, laplacian {}, surface {}, walls {}, wall velocity {}, \
+                 negative pressure {}, regularisation {}, surface pressure {}, collision {}",
                 n.source,
                 n.gradient,
                 n.laplacian,
                 n.surface,
                 n.walls,
+                self.wall_velocity.name(),
                 n.negative_pressure,
                 n.regularisation,
                 n.surface_pressure,
@@ -280,6 +299,10 @@ pub struct SchemeNames {
     pub laplacian: String,
     pub surface: String,
     pub walls: String,
+    /// Absent in summaries and checkpoints written before the option existed: then the
+    /// velocity terms ignored hydrostatic walls and saw the others at rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_velocity: Option<String>,
     pub negative_pressure: String,
     pub regularisation: String,
     pub surface_pressure: String,
@@ -301,6 +324,7 @@ impl From<Scheme> for SchemeNames {
             laplacian: s.laplacian.name().into(),
             surface: s.surface.name().into(),
             walls: s.walls.name().into(),
+            wall_velocity: Some(s.wall_velocity.name().into()),
             negative_pressure: s.negative_pressure.name().into(),
             regularisation: s.regularisation.name().into(),
             surface_pressure: s.surface_pressure.name().into(),
@@ -312,12 +336,19 @@ impl From<Scheme> for SchemeNames {
 impl TryFrom<SchemeNames> for Scheme {
     type Error = String;
     fn try_from(n: SchemeNames) -> Result<Self, String> {
+        let walls: Walls = n.walls.parse()?;
+        let wall_velocity = match n.wall_velocity {
+            Some(name) => name.parse()?,
+            None if walls == Walls::Hydrostatic => WallVelocity::Ignored,
+            None => WallVelocity::Rest,
+        };
         Ok(Scheme {
             source: n.source.parse()?,
             gradient: n.gradient.parse()?,
             laplacian: n.laplacian.parse()?,
             surface: n.surface.parse()?,
-            walls: n.walls.parse()?,
+            walls,
+            wall_velocity,
             negative_pressure: n.negative_pressure.parse()?,
             regularisation: n.regularisation.parse()?,
             surface_pressure: n.surface_pressure.parse()?,

@@ -1,42 +1,46 @@
-//! Which particles are free surface: a drop of fluid among wall particles, whose walls fill its
-//! number density above `beta n0`.
+//! Which particles are free surface: drops of fluid among wall particles, whose walls fill their
+//! number density above `beta n0`, against fluid in a corner of three walls; and what the
+//! source's velocity terms see of a particle moving into a wall.
 
 mod common;
 
 use mps::neighbours::{Neighbourhood, Rows, SearchMethod};
 use mps::particles::{InitialParticle, ParticleType, Particles};
 use mps::scene::Aabb;
-use mps::scheme::Scheme;
+use mps::scheme::{Scheme, WallVelocity};
 use mps::stages::boundary::{classify, Unknowns, NO_ROW};
 use mps::stages::number_density::number_density;
 use mps::stages::pairs::Pairs;
+use mps::stages::source::density_rate;
+use mps::stages::Coefficients;
 
 const L0: f64 = 0.01;
 const N: i32 = 9;
 
-/// Classifies a 9^3 block of wall particles whose centre is a fluid particle (and, with
-/// `neighbour`, also the next one along x) under `scheme`; returns the centre's surface flag,
-/// its row, and its number density over `n0`.
-fn drop_in_a_wall(scheme: &Scheme, neighbour: bool) -> (bool, u32, f64) {
-    let centre = N / 2;
+const CENTRE: i32 = N / 2;
+
+/// A 9^3 block of particles, fluid where `fluid` of the lattice cell holds (the centre among
+/// them, moved off its lattice site by `offset` l0) and wall elsewhere, with its pairs and
+/// number density; and the centre's index.
+fn block(
+    fluid: impl Fn([i32; 3]) -> bool,
+    offset: [f64; 3],
+) -> (Particles<f64>, Pairs<f64>, Coefficients<f64>, usize) {
+    let at = |c: [i32; 3]| {
+        let moved = if c == [CENTRE; 3] { offset } else { [0.0; 3] };
+        std::array::from_fn(|k| (c[k] as f64 + moved[k]) * L0)
+    };
     let initial: Vec<InitialParticle> = (0..N)
         .flat_map(|x| (0..N).flat_map(move |y| (0..N).map(move |z| [x, y, z])))
-        .map(|c| {
-            let fluid = c == [centre; 3] || (neighbour && c == [centre + 1, centre, centre]);
-            InitialParticle {
-                position: c.map(|k| k as f64 * L0),
-                kind: if fluid {
-                    ParticleType::Fluid
-                } else {
-                    ParticleType::Wall
-                },
-            }
+        .map(|c| InitialParticle {
+            position: at(c),
+            kind: if c == [CENTRE; 3] || fluid(c) {
+                ParticleType::Fluid
+            } else {
+                ParticleType::Wall
+            },
         })
         .collect();
-    let i = initial
-        .iter()
-        .position(|p| p.position == [centre as f64 * L0; 3])
-        .unwrap();
     let mut particles = Particles::<f64>::from_initial(&initial);
     let (parameters, c) = common::coefficients("hydrostatic-tank", L0, 0.001);
     let mut hood = Neighbourhood::new(
@@ -53,11 +57,18 @@ fn drop_in_a_wall(scheme: &Scheme, neighbour: bool) -> (bool, u32, f64) {
     let i = particles
         .position
         .iter()
-        .position(|p| *p == initial[i].position)
+        .position(|p| *p == at([CENTRE; 3]))
         .unwrap();
     let mut pairs = Pairs::default();
     pairs.rebuild(&particles, &hood, &c);
     number_density(&mut particles, &pairs);
+    (particles, pairs, c, i)
+}
+
+/// Classifies [`block`] under `scheme`; returns the centre's surface flag, its row, and its
+/// number density over `n0`.
+fn centre_among_walls(scheme: &Scheme, fluid: impl Fn([i32; 3]) -> bool) -> (bool, u32, f64) {
+    let (particles, pairs, c, i) = block(fluid, [0.0; 3]);
     let (mut unknowns, mut dirichlet) = (Unknowns::default(), Vec::new());
     classify(
         &particles,
@@ -74,9 +85,25 @@ fn drop_in_a_wall(scheme: &Scheme, neighbour: bool) -> (bool, u32, f64) {
     )
 }
 
+/// Only the centre is fluid.
+fn lone(_: [i32; 3]) -> bool {
+    false
+}
+
+/// The centre and the next particle along x.
+fn pair(c: [i32; 3]) -> bool {
+    c == [CENTRE + 1, CENTRE, CENTRE]
+}
+
+/// The octant beyond the centre: fluid in a corner of three walls, 0.35 of the centre's number
+/// density from fluid neighbours.
+fn corner(c: [i32; 3]) -> bool {
+    c.iter().all(|&k| k >= CENTRE)
+}
+
 #[test]
 fn a_lone_drop_among_hydrostatic_walls_is_free_surface() {
-    let (surface, row, density) = drop_in_a_wall(&Scheme::IMPROVED, false);
+    let (surface, row, density) = centre_among_walls(&Scheme::IMPROVED, lone);
     assert!(
         density > 0.97,
         "the walls fill its number density: {density}"
@@ -86,15 +113,75 @@ fn a_lone_drop_among_hydrostatic_walls_is_free_surface() {
 }
 
 #[test]
-fn a_drop_with_a_fluid_neighbour_stays_an_unknown() {
-    let (surface, row, _) = drop_in_a_wall(&Scheme::IMPROVED, true);
+fn two_drops_on_a_hydrostatic_wall_are_free_surface() {
+    // Each has one fluid neighbour, 0.07 of its number density.
+    let (surface, row, density) = centre_among_walls(&Scheme::IMPROVED, pair);
+    assert!(density > 0.97, "{density}");
+    assert!(surface);
+    assert_eq!(row, NO_ROW);
+}
+
+#[test]
+fn fluid_in_a_corner_of_hydrostatic_walls_stays_an_unknown() {
+    let (surface, row, density) = centre_among_walls(&Scheme::IMPROVED, corner);
+    assert!(density > 0.97, "{density}");
     assert!(!surface);
     assert_ne!(row, NO_ROW);
 }
 
 #[test]
 fn under_solved_walls_the_drop_couples_to_the_walls_and_stays_an_unknown() {
-    let (surface, row, _) = drop_in_a_wall(&Scheme::TEXTBOOK, false);
+    let (surface, row, _) = centre_among_walls(&Scheme::TEXTBOOK, lone);
     assert!(!surface);
     assert_ne!(row, NO_ROW);
+}
+
+/// The corner's centre, a quarter of l0 nearer the wall behind it (-x) than its lattice site
+/// (on the site its number density is even in x), moving at 1 m/s into that wall: `Dn/Dt`
+/// from the velocities under `wall_velocity`, and the number density's rate by a finite
+/// difference.
+fn rate_into_a_wall(wall_velocity: WallVelocity) -> (f64, f64) {
+    let (mut particles, pairs, c, i) = block(corner, [-0.25, 0.0, 0.0]);
+    particles.velocity[i] = [-1.0, 0.0, 0.0];
+    let scheme = Scheme {
+        wall_velocity,
+        ..Scheme::IMPROVED
+    };
+    let rate = density_rate(&particles, &pairs, &c, &scheme, i);
+    let n_at = |x: [f64; 3]| {
+        pairs
+            .density(i)
+            .iter()
+            .map(|pair| {
+                let r = particles.position[pair.j as usize]
+                    .iter()
+                    .zip(&x)
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                (c.density_radius / r - 1.0).max(0.0)
+            })
+            .sum::<f64>()
+    };
+    let (x, h) = (particles.position[i], 1e-7);
+    let finite = (n_at([x[0] - h, x[1], x[2]]) - n_at([x[0] + h, x[1], x[2]])) / (2.0 * h);
+    (rate, finite)
+}
+
+#[test]
+fn walls_at_rest_give_the_number_density_its_rate_into_a_wall() {
+    let (rate, finite) = rate_into_a_wall(WallVelocity::Rest);
+    assert!(finite > 0.0, "moving into the walls compresses: {finite}");
+    approx::assert_relative_eq!(rate, finite, max_relative = 1e-6);
+}
+
+#[test]
+fn ignored_walls_read_a_move_into_a_wall_as_expansion() {
+    // The unstable mode of still water under hydrostatic walls: the velocity terms see the
+    // particle leave its fluid neighbours while its number density rises.
+    let (rate, finite) = rate_into_a_wall(WallVelocity::Ignored);
+    assert!(
+        finite > 0.0 && rate < 0.0,
+        "rate {rate}, finite difference {finite}"
+    );
 }

@@ -148,6 +148,9 @@ pub struct Mps {
     pub surface: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub walls: Option<String>,
+    /// What the source's velocity terms take for walls (`rest` or `ignored`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_velocity: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub negative_pressure: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -158,8 +161,8 @@ pub struct Mps {
     /// textbook model's distance and restitution).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collision_model: Option<String>,
-    /// gamma of the density-deviation part of the mixed source (left out: 0.2, the value that
-    /// keeps still water quiet, docs/schemes.md).
+    /// gamma of the density-deviation part of the mixed source (left out: 0.1, the largest
+    /// value that keeps still water quiet at half the validation step, docs/schemes.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mixed_relaxation: Option<f64>,
     /// A of the shifting diffusion `D = A l0^2 dt / sqrt(l0 / |g|)` of one step (left out:
@@ -213,6 +216,11 @@ impl Mps {
         set("laplacian", &self.laplacian, &mut scheme.laplacian)?;
         set("surface", &self.surface, &mut scheme.surface)?;
         set("walls", &self.walls, &mut scheme.walls)?;
+        set(
+            "wall_velocity",
+            &self.wall_velocity,
+            &mut scheme.wall_velocity,
+        )?;
         set(
             "negative_pressure",
             &self.negative_pressure,

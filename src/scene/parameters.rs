@@ -63,7 +63,7 @@ impl Parameters {
             surface_threshold: d.mps.surface_threshold,
             density_radius_ratio: d.mps.density_radius,
             laplacian_radius_ratio: d.mps.laplacian_radius,
-            mixed_relaxation: d.mps.mixed_relaxation.unwrap_or(0.2),
+            mixed_relaxation: d.mps.mixed_relaxation.unwrap_or(0.1),
             shifting_coefficient: d.mps.shifting_coefficient.unwrap_or(0.15),
         }
     }

@@ -11,8 +11,8 @@
 //!   `beta_i (n^k - n0) / (n0 dt^2)`, `alpha_i = |n^k - n0| / n0`,
 //!   `beta_i = |dt (Dn/Dt)^k / n0|`, from the last step's number density and rate.
 //!
-//! Velocity terms see fluid neighbours only when the walls are hydrostatic (their pressure
-//! condition already holds the wall), all neighbours (walls and dummies at rest) otherwise.
+//! Velocity terms see walls and dummies at rest, or leave them out
+//! ([`crate::scheme::WallVelocity`]).
 
 use mps_kernels::grow::Grow;
 use mps_kernels::Real;
@@ -24,13 +24,13 @@ use super::pairs::Pairs;
 use super::pressure_system::LaplacianRows;
 use super::{dot, norm2, sub, Coefficients};
 use crate::particles::{ParticleType, Particles};
-use crate::scheme::{Gradient, Scheme, Source, Walls};
+use crate::scheme::{Gradient, Scheme, Source, WallVelocity};
 
 /// Whether neighbour `j`'s velocity enters the velocity terms of the source.
 fn moves_with_source(scheme: &Scheme, kind: ParticleType) -> bool {
-    match scheme.walls {
-        Walls::Solved | Walls::Neumann => kind != ParticleType::Ghost,
-        Walls::Hydrostatic => kind == ParticleType::Fluid,
+    match scheme.wall_velocity {
+        WallVelocity::Rest => kind != ParticleType::Ghost,
+        WallVelocity::Ignored => kind == ParticleType::Fluid,
     }
 }
 
