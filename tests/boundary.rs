@@ -1,6 +1,6 @@
 //! Which particles are free surface: drops of fluid among wall particles, whose walls fill their
-//! number density above `beta n0`, against fluid in a corner of three walls; and what the
-//! source's velocity terms see of a particle moving into a wall.
+//! number density above `beta n0`; and what the source's velocity terms see of a particle
+//! moving into a wall, in a corner of three walls and as one of two drops.
 
 mod common;
 
@@ -96,7 +96,7 @@ fn pair(c: [i32; 3]) -> bool {
 }
 
 /// The octant beyond the centre: fluid in a corner of three walls, 0.35 of the centre's number
-/// density from fluid neighbours.
+/// density from fluid neighbours (a pair's centre has 0.07).
 fn corner(c: [i32; 3]) -> bool {
     c.iter().all(|&k| k >= CENTRE)
 }
@@ -113,18 +113,8 @@ fn a_lone_drop_among_hydrostatic_walls_is_free_surface() {
 }
 
 #[test]
-fn two_drops_on_a_hydrostatic_wall_are_free_surface() {
-    // Each has one fluid neighbour, 0.07 of its number density.
-    let (surface, row, density) = centre_among_walls(&Scheme::IMPROVED, pair);
-    assert!(density > 0.97, "{density}");
-    assert!(surface);
-    assert_eq!(row, NO_ROW);
-}
-
-#[test]
-fn fluid_in_a_corner_of_hydrostatic_walls_stays_an_unknown() {
-    let (surface, row, density) = centre_among_walls(&Scheme::IMPROVED, corner);
-    assert!(density > 0.97, "{density}");
+fn a_drop_with_a_fluid_neighbour_stays_an_unknown() {
+    let (surface, row, _) = centre_among_walls(&Scheme::IMPROVED, pair);
     assert!(!surface);
     assert_ne!(row, NO_ROW);
 }
@@ -136,12 +126,12 @@ fn under_solved_walls_the_drop_couples_to_the_walls_and_stays_an_unknown() {
     assert_ne!(row, NO_ROW);
 }
 
-/// The corner's centre, a quarter of l0 nearer the wall behind it (-x) than its lattice site
+/// The centre of `fluid`, a quarter of l0 nearer the wall behind it (-x) than its lattice site
 /// (on the site its number density is even in x), moving at 1 m/s into that wall: `Dn/Dt`
 /// from the velocities under `wall_velocity`, and the number density's rate by a finite
 /// difference.
-fn rate_into_a_wall(wall_velocity: WallVelocity) -> (f64, f64) {
-    let (mut particles, pairs, c, i) = block(corner, [-0.25, 0.0, 0.0]);
+fn rate_into_a_wall(fluid: fn([i32; 3]) -> bool, wall_velocity: WallVelocity) -> (f64, f64) {
+    let (mut particles, pairs, c, i) = block(fluid, [-0.25, 0.0, 0.0]);
     particles.velocity[i] = [-1.0, 0.0, 0.0];
     let scheme = Scheme {
         wall_velocity,
@@ -170,7 +160,7 @@ fn rate_into_a_wall(wall_velocity: WallVelocity) -> (f64, f64) {
 
 #[test]
 fn walls_at_rest_give_the_number_density_its_rate_into_a_wall() {
-    let (rate, finite) = rate_into_a_wall(WallVelocity::Rest);
+    let (rate, finite) = rate_into_a_wall(corner, WallVelocity::Rest);
     assert!(finite > 0.0, "moving into the walls compresses: {finite}");
     approx::assert_relative_eq!(rate, finite, max_relative = 1e-6);
 }
@@ -179,9 +169,21 @@ fn walls_at_rest_give_the_number_density_its_rate_into_a_wall() {
 fn ignored_walls_read_a_move_into_a_wall_as_expansion() {
     // The unstable mode of still water under hydrostatic walls: the velocity terms see the
     // particle leave its fluid neighbours while its number density rises.
-    let (rate, finite) = rate_into_a_wall(WallVelocity::Ignored);
+    let (rate, finite) = rate_into_a_wall(corner, WallVelocity::Ignored);
     assert!(
         finite > 0.0 && rate < 0.0,
         "rate {rate}, finite difference {finite}"
     );
+}
+
+#[test]
+fn a_poorly_coupled_drop_leaves_the_walls_out_of_its_velocity_terms() {
+    // A pair's fluid neighbour makes 0.07 of its number density: its row could not carry the
+    // walls' flux (MIN_FLUID_SHARE), so walls at rest read as walls ignored.
+    let (rest, _) = rate_into_a_wall(pair, WallVelocity::Rest);
+    let (ignored, _) = rate_into_a_wall(pair, WallVelocity::Ignored);
+    assert_eq!(rest, ignored);
+    let (corner_rest, _) = rate_into_a_wall(corner, WallVelocity::Rest);
+    let (corner_ignored, _) = rate_into_a_wall(corner, WallVelocity::Ignored);
+    assert_ne!(corner_rest, corner_ignored);
 }

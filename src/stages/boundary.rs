@@ -4,14 +4,11 @@
 //! the fluid ones), numbered compactly in particle order (which is cell order, so the matrix
 //! stays banded).
 //!
-//! With hydrostatic walls a fluid particle whose fluid neighbours make less than
-//! [`MIN_FLUID_SHARE`] of its number density (a drop of splash that has landed among wall
-//! particles, where the walls fill its number density above `beta n0`) is free surface too:
-//! walls are no unknowns there, so its row would couple to almost nothing. With no fluid
-//! neighbour it held only the compressibility term, a stiff equation of state that gave such a
-//! drop 59 MPa and blew up the 30,976-particle dam break at t = 1.1 s; with one, and the
-//! walls' flux in the divergence, a pair of drops on the back wall got 17 MPa at the same
-//! time.
+//! With hydrostatic walls a fluid particle with no fluid neighbour (a drop of splash that has
+//! landed among wall particles, where the walls fill its number density above `beta n0`) is
+//! free surface too: walls are no unknowns there, so its row would couple to nothing and hold
+//! only the compressibility term, a stiff equation of state that gave such a drop 59 MPa and
+//! blew up the 30,976-particle dam break at t = 1.1 s.
 
 use mps_kernels::grow::Grow;
 use mps_kernels::Real;
@@ -73,22 +70,12 @@ fn centroid<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> Op
     (weight > R::zero()).then(|| sum.map(|s| s / weight))
 }
 
-/// The least share of a fluid particle's number density that its fluid neighbours make for it
-/// to be an unknown under hydrostatic walls: a particle in a corner of three walls has 0.35,
-/// one of two drops on a wall 0.07.
-pub const MIN_FLUID_SHARE: f64 = 0.2;
-
-/// Whether the fluid neighbours of `i` make less than [`MIN_FLUID_SHARE`] of its number
-/// density (all of it when it has no neighbour).
-fn poorly_coupled<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> bool {
-    let (mut fluid, mut all) = (R::zero(), R::zero());
-    for pair in pairs.density(i) {
-        all += pair.w;
-        if particles.kind[pair.j as usize] == ParticleType::Fluid {
-            fluid += pair.w;
-        }
-    }
-    fluid <= <R as Real>::from_f64(MIN_FLUID_SHARE) * all
+/// Whether a fluid particle lies within the number-density radius of `i`.
+fn has_fluid_neighbour<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> bool {
+    pairs
+        .density(i)
+        .iter()
+        .any(|pair| particles.kind[pair.j as usize] == ParticleType::Fluid)
 }
 
 /// Which particles can be unknowns: pressure particles, or with hydrostatic walls only the
@@ -147,7 +134,7 @@ pub fn mark_surface<R: Real>(
             if !takes_part(particles.kind[i]) {
                 return;
             }
-            if hydrostatic_walls && poorly_coupled(particles, pairs, i) {
+            if hydrostatic_walls && !has_fluid_neighbour(particles, pairs, i) {
                 *surface = true;
                 return;
             }

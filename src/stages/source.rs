@@ -12,7 +12,8 @@
 //!   `beta_i = |dt (Dn/Dt)^k / n0|`, from the last step's number density and rate.
 //!
 //! Velocity terms see walls and dummies at rest, or leave them out
-//! ([`crate::scheme::WallVelocity`]).
+//! ([`crate::scheme::WallVelocity`]; with hydrostatic walls, also where the fluid makes less
+//! than [`MIN_FLUID_SHARE`] of a particle's number density).
 
 use mps_kernels::grow::Grow;
 use mps_kernels::Real;
@@ -24,14 +25,37 @@ use super::pairs::Pairs;
 use super::pressure_system::LaplacianRows;
 use super::{dot, norm2, sub, Coefficients};
 use crate::particles::{ParticleType, Particles};
-use crate::scheme::{Gradient, Scheme, Source, WallVelocity};
+use crate::scheme::{Gradient, Scheme, Source, WallVelocity, Walls};
 
-/// Whether neighbour `j`'s velocity enters the velocity terms of the source.
-fn moves_with_source(scheme: &Scheme, kind: ParticleType) -> bool {
-    match scheme.wall_velocity {
-        WallVelocity::Rest => kind != ParticleType::Ghost,
-        WallVelocity::Ignored => kind == ParticleType::Fluid,
+/// The least share of a fluid particle's number density that its fluid neighbours make for
+/// its velocity terms to see hydrostatic walls at rest. Below it the walls are left out: such
+/// a row couples to few fluid neighbours, and the walls' flux alone drove a pair of drops on
+/// the back wall of the 30,976-particle dam break (0.07 each) to 17 MPa at t = 1.1 s. A
+/// particle in a corner of three walls has 0.35.
+pub const MIN_FLUID_SHARE: f64 = 0.2;
+
+/// Which neighbours' velocities enter the velocity terms of particle `i`'s source.
+fn moves_with_source<R: Real>(
+    particles: &Particles<R>,
+    pairs: &Pairs<R>,
+    scheme: &Scheme,
+    i: usize,
+) -> impl Fn(ParticleType) -> bool {
+    let walls_at_rest = scheme.wall_velocity == WallVelocity::Rest
+        && (scheme.walls != Walls::Hydrostatic || well_coupled(particles, pairs, i));
+    move |kind| kind == ParticleType::Fluid || (walls_at_rest && kind != ParticleType::Ghost)
+}
+
+/// Whether the fluid neighbours of `i` make at least [`MIN_FLUID_SHARE`] of its number density.
+fn well_coupled<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> bool {
+    let (mut fluid, mut all) = (R::zero(), R::zero());
+    for pair in pairs.density(i) {
+        all += pair.w;
+        if particles.kind[pair.j as usize] == ParticleType::Fluid {
+            fluid += pair.w;
+        }
     }
+    fluid >= <R as Real>::from_f64(MIN_FLUID_SHARE) * all
 }
 
 /// `Dn/Dt` of particle `i` at the current positions and velocities.
@@ -43,10 +67,11 @@ pub fn density_rate<R: Real>(
     i: usize,
 ) -> R {
     let (pos, vel) = (&particles.position, &particles.velocity);
+    let moves = moves_with_source(particles, pairs, scheme, i);
     let mut rate = R::zero();
     for pair in pairs.density(i) {
         let j = pair.j as usize;
-        if !moves_with_source(scheme, particles.kind[j]) {
+        if !moves(particles.kind[j]) {
             continue;
         }
         let d = sub(&pos[j], &pos[i]);
@@ -68,10 +93,11 @@ fn divergence<R: Real>(
     let (pos, vel) = (&particles.position, &particles.velocity);
     // `sum u_ij (x) r_ij w / r^2`: its trace is the plain divergence, `C_i` contracts it into
     // the corrected one.
+    let moves = moves_with_source(particles, pairs, scheme, i);
     let mut m = [[R::zero(); 3]; 3];
     for pair in pairs.density(i) {
         let j = pair.j as usize;
-        if !moves_with_source(scheme, particles.kind[j]) {
+        if !moves(particles.kind[j]) {
             continue;
         }
         let d = sub(&pos[j], &pos[i]);
@@ -84,7 +110,7 @@ fn divergence<R: Real>(
         }
     }
     let corrected = (scheme.gradient == Gradient::Corrected)
-        .then(|| correction(particles, pairs, c, i, |k| moves_with_source(scheme, k)))
+        .then(|| correction(particles, pairs, c, i, &moves))
         .flatten();
     let trace = match corrected {
         // div u = sum_a du_a/dx_a = sum_ab m_ab C_ba.
