@@ -1,8 +1,9 @@
 //! The MPS operators a run uses, one choice per stage: the textbook code's (Koshizuka, Shibata
 //! & Murotani 2014) or the improved ones of the later literature. A scene picks a preset with
 //! `[mps] scheme = "textbook" | "improved"` and may override single operators (`source`,
-//! `gradient`, `laplacian`, `surface`, `walls`, `wall_velocity`, `negative_pressure`, `regularisation`,
-//! `surface_pressure`, `collision_model`). docs/schemes.md gives each option's paper and equation.
+//! `gradient`, `laplacian`, `surface`, `walls`, `wall_velocity`, `negative_pressure`,
+//! `regularisation`, `surface_pressure`, `collision_model`). docs/schemes.md gives each
+//! option's paper and equation.
 
 use std::fmt;
 use std::str::FromStr;

@@ -46,16 +46,15 @@ fn moves_with_source<R: Real>(
     move |kind| kind == ParticleType::Fluid || (walls_at_rest && kind != ParticleType::Ghost)
 }
 
-/// Whether the fluid neighbours of `i` make at least [`MIN_FLUID_SHARE`] of its number density.
+/// Whether the fluid neighbours of `i` make at least [`MIN_FLUID_SHARE`] of its number density
+/// (this step's, over the same pairs).
 fn well_coupled<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> bool {
-    let (mut fluid, mut all) = (R::zero(), R::zero());
-    for pair in pairs.density(i) {
-        all += pair.w;
-        if particles.kind[pair.j as usize] == ParticleType::Fluid {
-            fluid += pair.w;
-        }
-    }
-    fluid >= <R as Real>::from_f64(MIN_FLUID_SHARE) * all
+    let fluid = pairs
+        .density(i)
+        .iter()
+        .filter(|pair| particles.kind[pair.j as usize] == ParticleType::Fluid)
+        .fold(R::zero(), |sum, pair| sum + pair.w);
+    fluid >= <R as Real>::from_f64(MIN_FLUID_SHARE) * particles.number_density[i]
 }
 
 /// `Dn/Dt` of particle `i` at the current positions and velocities.
