@@ -157,6 +157,7 @@ impl fmt::Display for Error {
         match self {
             Error::Config(message) | Error::Data(message) => f.write_str(message),
             Error::Backend(e) => write!(f, "{e}"),
+            Error::Scene { origin, error } if origin.is_empty() => write!(f, "scene: {error}"),
             Error::Scene { origin, error } => write!(f, "scene {origin}: {error}"),
             Error::Simulation(e) => write!(f, "{e}"),
             Error::Io { what, error } => write!(f, "{what}: {error}"),

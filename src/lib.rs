@@ -30,17 +30,14 @@
 //! # }
 //! ```
 //!
-//! The crate is built as layers, each using only those below it:
-//! - core: [`scene`] (what is simulated), [`particles`] and [`particle_set`] (storage and
-//!   the neighbour grid they own), [`neighbours`], [`stages`] (one step of the algorithm per
-//!   file), [`simulation`] (one time step as named stages), [`settings`] and [`stepper`]
-//!   (the run-time choice of precision x format x solver), [`runner`] (the time loop,
-//!   outputs, checkpoints), [`output`], [`checkpoint`];
-//! - `experiments` (feature `experiments`): benchmarks, validation, the speed-versus-error
-//!   study and the hard cases, run in-process on the core, writing `docs/results/`;
-//! - `cli` (feature `cli`, default): the `mps` command line.
-//!
-//! `default-features = false` builds the core alone (no clap, indicatif, plotters, ctrlc).
+//! This crate is the core: [`scene`] (what is simulated), [`particles`] and
+//! [`particle_set`] (storage and the neighbour grid they own), [`neighbours`], [`stages`]
+//! (one step of the algorithm per file), [`simulation`] (one time step as named stages),
+//! [`settings`] and [`stepper`] (the run-time choice of precision x format x solver),
+//! [`runner`] (the time loop, outputs, checkpoints), [`output`], [`checkpoint`],
+//! [`decomposition`] (MPI ranks). It builds on `mps-kernels` and pulls no command-line or
+//! plotting crate; the experiments (`mps-lab`: benchmarks, validation, the study, the hard
+//! cases, the results pages) and the `mps` command line (`mps-cli`) are crates on top of it.
 
 pub mod checkpoint;
 pub mod chunked_rows;
@@ -60,12 +57,6 @@ pub mod stages;
 pub mod stepper;
 pub mod timers;
 pub mod weight;
-
-#[cfg(feature = "experiments")]
-pub mod experiments;
-
-#[cfg(feature = "cli")]
-pub mod cli;
 
 pub use error::Error;
 

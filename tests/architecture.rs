@@ -1,13 +1,23 @@
-//! The module graph of `src/` has no cycle, and its layers point one way: the command line
-//! uses the experiments, the experiments use the core, never the other way. Read from the
-//! source: every `crate::` and `super::` path (in `use` items and in code) is an edge from
-//! the file it is written in to the file of the module it names.
+//! The workspace is layered by role and each layer points one way: the command line
+//! (`cli/`, crate `mps-cli`) uses the experiments (`lab/`, `mps-lab`), the experiments use the
+//! core (`src/`, `mps`), the core uses the kernels (`kernels/`, `mps-kernels`), never the
+//! other way; the core pulls no command-line or plotting crate. Within each crate the module
+//! graph has no cycle. Read from the source: every `crate::` and `super::` path (in `use`
+//! items and in code) is an edge from the file it is written in to the file of the module it
+//! names; every crate's `[dependencies]` from its Cargo.toml.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Module path of every file under `src/`, e.g. `["stages", "boundary"]`.
-fn modules() -> BTreeMap<Vec<String>, String> {
+/// The crates' folders, lowest layer first.
+const CRATES: [&str; 4] = ["kernels", ".", "lab", "cli"];
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Module path of every file under `<krate>/src/`, e.g. `["stages", "boundary"]`.
+fn modules(krate: &str) -> BTreeMap<Vec<String>, String> {
     fn walk(dir: &Path, prefix: &[String], out: &mut BTreeMap<Vec<String>, String>) {
         for entry in std::fs::read_dir(dir).unwrap() {
             let path = entry.unwrap().path();
@@ -17,11 +27,8 @@ fn modules() -> BTreeMap<Vec<String>, String> {
                 p.push(name);
                 walk(&path, &p, out);
             } else if path.extension().is_some_and(|e| e == "rs") {
-                if name == "main" {
-                    continue;
-                }
                 let mut p = prefix.to_vec();
-                if !["mod", "lib"].contains(&name.as_str()) {
+                if !["mod", "lib", "main"].contains(&name.as_str()) {
                     p.push(name);
                 }
                 out.insert(p, std::fs::read_to_string(&path).unwrap());
@@ -29,11 +36,7 @@ fn modules() -> BTreeMap<Vec<String>, String> {
         }
     }
     let mut out = BTreeMap::new();
-    walk(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-        &[],
-        &mut out,
-    );
+    walk(&root().join(krate).join("src"), &[], &mut out);
     out
 }
 
@@ -60,8 +63,12 @@ fn paths(code: &str) -> Vec<Vec<String>> {
     fn expand(prefix: &str, tree: &str, out: &mut Vec<String>) {
         let tree = tree.trim();
         if let Some(open) = tree.find('{') {
+            // A `use` inside a macro body is no import of the crate's.
+            let Some(close) = tree.rfind('}').filter(|&close| close > open) else {
+                return;
+            };
             let head = &tree[..open];
-            let body = &tree[open + 1..tree.rfind('}').unwrap()];
+            let body = &tree[open + 1..close];
             let (mut depth, mut start) = (0, 0);
             for (i, c) in body.char_indices() {
                 match c {
@@ -144,12 +151,12 @@ fn resolve(
         .filter(|m| !m.is_empty())
 }
 
-fn graph() -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
-    let modules = modules();
+fn graph(krate: &str) -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
+    let modules = modules(krate);
     let mut edges = BTreeMap::new();
     for (module, text) in &modules {
         if module.is_empty() {
-            continue; // lib.rs only declares the modules and re-exports the prelude
+            continue; // lib.rs / main.rs declare the modules (and the core's prelude)
         }
         let targets: BTreeSet<Vec<String>> = paths(&code_only(text))
             .iter()
@@ -162,8 +169,14 @@ fn graph() -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
 }
 
 #[test]
-fn the_module_graph_has_no_cycle() {
-    let edges = graph();
+fn no_crate_has_an_import_cycle() {
+    for krate in CRATES {
+        assert!(!modules(krate).is_empty(), "{krate}/src has modules");
+        no_cycle(krate, &graph(krate));
+    }
+}
+
+fn no_cycle(krate: &str, edges: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) {
     // Depth-first search with colours; report the first cycle found.
     fn visit(
         node: &Vec<String>,
@@ -194,10 +207,10 @@ fn the_module_graph_has_no_cycle() {
     let mut state = BTreeMap::new();
     for node in edges.keys() {
         if state.get(node).copied().unwrap_or(0) == 0 {
-            let cycle = visit(node, &edges, &mut state, &mut Vec::new());
+            let cycle = visit(node, edges, &mut state, &mut Vec::new());
             assert!(
                 cycle.is_none(),
-                "import cycle: {}",
+                "import cycle in {krate}: {}",
                 cycle
                     .unwrap()
                     .iter()
@@ -209,22 +222,51 @@ fn the_module_graph_has_no_cycle() {
     }
 }
 
-#[test]
-fn layers_point_one_way() {
-    let layer = |m: &[String]| match m.first().map(String::as_str) {
-        Some("cli") => 2,
-        Some("experiments") => 1,
-        _ => 0,
-    };
-    for (from, targets) in graph() {
-        for to in targets {
-            assert!(
-                layer(&to) <= layer(&from),
-                "{} uses {}: the core must not use the experiments or the command line, nor \
-                 the experiments the command line",
-                from.join("::"),
-                to.join("::")
-            );
+/// The names in `<krate>/Cargo.toml`'s `[dependencies]` table.
+fn dependencies(krate: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(root().join(krate).join("Cargo.toml")).unwrap();
+    let mut inside = false;
+    let mut out = Vec::new();
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            inside = line == "[dependencies]";
+        } else if inside && !line.is_empty() && !line.starts_with('#') {
+            let name = line.split(['=', '.']).next().unwrap().trim();
+            out.push(name.to_string());
         }
     }
+    out
+}
+
+#[test]
+fn layers_point_one_way() {
+    let crate_of = |folder: &str| match folder {
+        "." => "mps".to_string(),
+        other => format!("mps-{other}"),
+    };
+    // Crates only the layers above the core may pull: the command line's and the charts'.
+    let above_core = ["clap", "indicatif", "ctrlc", "plotters", "dejavu"];
+    for (layer, krate) in CRATES.iter().enumerate() {
+        let deps = dependencies(krate);
+        assert!(!deps.is_empty(), "{krate}/Cargo.toml has dependencies");
+        for higher in &CRATES[layer..] {
+            assert!(
+                !deps.contains(&crate_of(higher)),
+                "{} depends on {}: layers point down only",
+                crate_of(krate),
+                crate_of(higher)
+            );
+        }
+        if layer <= 1 {
+            for d in &deps {
+                assert!(
+                    !above_core.contains(&d.as_str()),
+                    "{} depends on {d}: the core builds no command-line or plotting crate",
+                    crate_of(krate)
+                );
+            }
+        }
+    }
+    assert!(dependencies("cli").iter().any(|d| d == "mps-lab"));
+    assert!(dependencies("lab").iter().any(|d| d == "mps"));
 }

@@ -106,6 +106,35 @@ fn geometry_errors_are_explained() {
     );
     let m = message(&with_obstacle);
     assert!(m.contains("obstacle[0]"), "{m}");
+    // Probes whose kernel never reaches the tank read 0 for ever: named errors. The tank's
+    // interior is 1.0 x 0.6 x 0.3 m from the origin; a sensor on a wall's face is in it.
+    let probe = |kind: &str, at: &str| {
+        format!(
+            "{}\n[[probe]]\nname = \"p\"\nkind = \"{kind}\"\nat = {at}\n",
+            textbook_toml()
+        )
+    };
+    for (kind, at) in [
+        ("pressure", "[1.0, 0.02, 0.15]"),
+        ("pressure", "[0.5, 0.0, 0.0]"),
+        ("level", "[0.5, 0.15]"),
+    ] {
+        SceneDescription::from_toml(&probe(kind, at))
+            .and_then(Scene::new)
+            .unwrap_or_else(|e| panic!("{kind} at {at}: {e}"));
+    }
+    for (kind, at) in [
+        ("pressure", "[3.0, 0.02, 0.15]"),
+        ("pressure", "[0.5, -1.0, 0.15]"),
+        ("level", "[0.5, 0.35]"),
+        ("level", "[-0.1, 0.15]"),
+    ] {
+        let m = message(&probe(kind, at));
+        assert!(
+            m.contains("probe[0]") && m.contains("\"p\"") && m.contains("outside the tank"),
+            "{kind} at {at}: {m}"
+        );
+    }
     match error_of(&edited("\nspacing = 0.01875\n", "\nspacing = 1e-5\n")) {
         SceneError::TooLarge { particles, .. } => assert!(particles > 1e10),
         e => panic!("{e:?}"),

@@ -1,9 +1,10 @@
-//! The first 20 steps of the textbook case (l0 = 0.075), pinned by a snapshot and identical
-//! for every SIMD backend and thread count in f64.
+//! The first 20 steps of the textbook case (l0 = 0.075), pinned by a snapshot: under the
+//! textbook scheme with the paper's ext-ELL + CG, and under the improved preset with the
+//! defaults (SELL + multigrid CG); identical for every SIMD backend and thread count in f64.
 
 mod common;
 
-use common::{runner, settings, textbook};
+use common::{default_settings, improved, runner, settings, textbook};
 use mps::prelude::*;
 use serde::Serialize;
 
@@ -19,13 +20,19 @@ struct Step {
     front_x: String,
 }
 
-fn first_steps(backend: Backend, threads: usize, steps: usize) -> Vec<Step> {
+fn first_steps(
+    scene: &Scene,
+    settings: &Settings,
+    backend: Backend,
+    threads: usize,
+    steps: usize,
+) -> Vec<Step> {
     let mut run = runner(
-        textbook(),
+        scene.clone(),
         Settings {
             backend,
             threads,
-            ..settings()
+            ..settings.clone()
         },
     );
     (0..steps)
@@ -43,21 +50,40 @@ fn first_steps(backend: Backend, threads: usize, steps: usize) -> Vec<Step> {
         .collect()
 }
 
-#[test]
-fn first_20_steps_of_the_textbook_case() {
-    let reference = first_steps(Backend::Scalar, 1, 20);
+/// The steps on the scalar backend with one thread, checked equal on every other backend
+/// and at two threads.
+fn same_everywhere(scene: &Scene, settings: &Settings) -> Vec<Step> {
+    let reference = first_steps(scene, settings, Backend::Scalar, 1, 20);
     for backend in Backend::available() {
         for threads in [1, 2] {
             assert_eq!(
-                first_steps(backend, threads, 20),
+                first_steps(scene, settings, backend, threads, 20),
                 reference,
                 "{backend}, {threads} threads"
             );
         }
     }
+    reference
+}
+
+#[test]
+fn first_20_steps_of_the_textbook_case() {
+    let reference = same_everywhere(&textbook(), &settings());
     // Physics: the solver works, the pressure is hydrostatic-sized (rho g H = 4,900 Pa for the
     // 0.5 m column; the impact has not happened yet), the front moves.
     assert!(reference.iter().all(|s| s.cg_iterations > 0));
+    let last = reference.last().unwrap();
+    assert!((1_000..20_000).contains(&last.max_pressure), "{last:?}");
+    assert!(last.front_x.parse::<f64>().unwrap() > reference[0].front_x.parse::<f64>().unwrap());
+    insta::assert_yaml_snapshot!(reference);
+}
+
+#[test]
+fn first_20_steps_of_the_textbook_case_under_the_improved_scheme() {
+    let reference = same_everywhere(&improved(), &default_settings());
+    // Physics as above: multigrid CG converges in a few iterations, the pressure is
+    // hydrostatic-sized, the front moves.
+    assert!(reference.iter().all(|s| (1..50).contains(&s.cg_iterations)));
     let last = reference.last().unwrap();
     assert!((1_000..20_000).contains(&last.max_pressure), "{last:?}");
     assert!(last.front_x.parse::<f64>().unwrap() > reference[0].front_x.parse::<f64>().unwrap());

@@ -218,6 +218,30 @@ pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), 
                 if coordinates == 3 { "x, y, z" } else { "x, z" }
             ));
         }
+        // A probe whose kernel never reaches the tank's interior (or the open top's headroom
+        // above it) would read 0 for ever; a gauge scans the vertical over its (x, z).
+        let (axes, reach): (&[usize], f64) = if coordinates == 3 {
+            (&[0, 1, 2], radius)
+        } else {
+            (&[0, 2], 0.0)
+        };
+        for (&k, &x) in axes.iter().zip(&probe.at) {
+            let top = if k == 1 { scene.tank.headroom } else { 0.0 };
+            if !(tank.min[k] - reach <= x && x <= tank.max[k] + top + reach) {
+                return invalid(format!(
+                    "{key} ({name:?}) at {:?} lies outside the tank (interior min = {:?}, \
+                     max = {:?}{}): it would read 0 for ever",
+                    probe.at,
+                    tank.min,
+                    tank.max,
+                    if coordinates == 3 {
+                        format!(", the probe's kernel reaching {reach} m beyond it")
+                    } else {
+                        String::new()
+                    }
+                ));
+            }
+        }
     }
 
     let particles = estimated_particles(scene, l0);

@@ -2,16 +2,9 @@
 //! pipeline follows `MPS_SIMD` (CI runs the suite once detected and once forced to scalar).
 #![allow(dead_code)]
 
-use std::process::Command;
-
 use mps::prelude::*;
 use mps::scene::{dam_break_3d, LatticeConstants, Parameters, SceneDescription};
 use mps::stages::Coefficients;
-
-/// The `mps` binary; it reads `MPS_SIMD` like any user's shell would pass it.
-pub fn mps() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mps"))
-}
 
 /// The backend `MPS_SIMD` asks for (detected when unset).
 pub fn backend() -> Backend {
@@ -34,6 +27,24 @@ pub fn settings() -> Settings {
 /// The textbook case at its own spacing (2,680 particles) and fixed step.
 pub fn textbook() -> Scene {
     dam_break_3d::textbook(dam_break_3d::L0)
+}
+
+/// The textbook case under the improved preset (`--scheme improved`), same spacing and step.
+pub fn improved() -> Scene {
+    let mut d = SceneDescription::load(dam_break_3d::NAME).expect("a built-in scene");
+    d.particles.spacing = dam_break_3d::L0;
+    d.set_time_step(Some(dam_break_3d::TEXTBOOK_DT), None);
+    d.mps.scheme = Some("improved".into());
+    Scene::new(d).expect("the built-in scene is valid")
+}
+
+/// The library's defaults (SELL, multigrid CG) on the backend `MPS_SIMD` asks for: the
+/// improved scheme's reference data were made with them.
+pub fn default_settings() -> Settings {
+    Settings {
+        backend: backend(),
+        ..Settings::default()
+    }
 }
 
 /// A runner of `scene` with `settings`.

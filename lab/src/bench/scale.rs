@@ -1,0 +1,281 @@
+//! `mps bench scale`: the paper's Table 2 (30,976 and 357,120 particles) with 1 and 2 threads.
+//! Peak memory is a target here, so each configuration runs in a fresh `mps` process when the
+//! caller names the binary (the command line names itself); otherwise in-process, from a
+//! reset peak.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use mps_kernels::{Backend, SolverKind};
+use serde_json::json;
+
+use super::{bench_settings, cell, dam_break, run_args, scaled, FULL_STEPS};
+use crate::fresh_process::run_summary;
+use crate::pages::{scratch_dir, write_json, write_text, Machine};
+use mps::error::Error;
+use mps::neighbours::SearchMethod;
+use mps::output::summary::{reset_peak_rss, Summary};
+use mps::runner::{End, Hooks, RunPlan, Runner};
+
+#[derive(Clone, Debug)]
+pub struct ScaleOptions {
+    /// 2,680 and 30,976 particles for 20 steps instead.
+    pub quick: bool,
+    /// Steps of every Table 2 run (default: 667, except the one-thread run at 357,120
+    /// particles, which runs [`LONG_RUN_STEPS`] steps; fewer are scaled to 667 and say so).
+    pub steps: Option<usize>,
+    pub format: String,
+    pub solver: SolverKind,
+    pub out_dir: PathBuf,
+    pub backend: Backend,
+    /// The `mps` binary that runs each configuration in a fresh process; `None`: in-process.
+    pub process: Option<PathBuf>,
+}
+
+/// Steps of the one-thread run at 357,120 particles (a full run would take hours here).
+pub const LONG_RUN_STEPS: usize = 40;
+
+/// Steps of each preconditioner run (quick: a quarter).
+const SOLVER_STEPS: usize = 20;
+
+/// Table 2 of the paper: 32 threads, AVX-512, whole run of 667 steps.
+fn paper_seconds(particles: usize) -> Option<f64> {
+    match particles {
+        30976 => Some(179.0),
+        357120 => Some(31_551.0),
+        _ => None,
+    }
+}
+
+pub fn scale(options: &ScaleOptions) -> Result<(), Error> {
+    let (sizes, default_steps) = if options.quick {
+        ([2680, 30976], 20)
+    } else {
+        ([30976, 357120], FULL_STEPS)
+    };
+    if options.steps == Some(0) {
+        return Err(Error::Config("--steps must be at least 1".into()));
+    }
+    let steps_of = |particles: usize, threads: usize| {
+        options
+            .steps
+            .unwrap_or(if particles == 357_120 && threads == 1 {
+                LONG_RUN_STEPS
+            } else {
+                default_steps
+            })
+    };
+    eprintln!(
+        "mps bench scale: {sizes:?} particles x threads 1, 2, then every preconditioner{}",
+        if options.quick {
+            ""
+        } else {
+            "; the 357,120-particle run takes about half an hour on 2 cores"
+        }
+    );
+    let scratch = scratch_dir("scale")?;
+    let mut rows: Vec<Summary> = Vec::new();
+    for particles in sizes {
+        for threads in [1, 2] {
+            let steps = steps_of(particles, threads);
+            let settings = bench_settings(
+                options.backend,
+                threads,
+                &options.format,
+                options.solver,
+                SearchMethod::CellGrid,
+            );
+            let summary = match &options.process {
+                Some(mps) => run_summary(
+                    mps,
+                    &run_args(&settings, particles, steps),
+                    &scratch,
+                    &format!("scale-{particles}-{threads}"),
+                )?,
+                None => {
+                    reset_peak_rss();
+                    Runner::new(dam_break(particles)?, settings)?
+                        .run(&RunPlan::new(End::Steps(steps)), Hooks::default())
+                        .map_err(|f| Error::Data(format!("scale run failed: {f}")))?
+                }
+            };
+            eprintln!(
+                "{particles} particles, {threads} threads: {:.1} s for {steps} steps",
+                summary.wall_seconds
+            );
+            rows.push(summary);
+        }
+    }
+
+    let solver_rows = preconditioners(options, &sizes)?;
+
+    let machine = Machine::describe(options.backend.name());
+    let command = format!(
+        "mps bench scale{}{}",
+        if options.quick { " --quick" } else { "" },
+        options
+            .steps
+            .map_or(String::new(), |s| format!(" --steps {s}"))
+    );
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Scaling with the particle count (the paper's Table 2)\n\n{} Runs: {} + {}, f64, tol \
+         1e-8, cell-grid search, fixed dt = 0.003 s, {}. Seconds for 667 steps; a figure \
+         measured over fewer steps is scaled per step and says so in its cell. The fixed step \
+         breaks the Courant limit at 357,120 particles (max|u| dt / l0 reaches 1.5): a run \
+         goes on past the divergence check (`--keep-going`), and the last column names the \
+         first step whose fluid outran it (ten free falls through the domain): such a run loses \
+         its fluid through the walls (the ghosts column) and gets cheaper as it does, so its \
+         time is no like-for-like figure, and its ratio to the paper is not given. Paper: 32 \
+         threads of a Xeon Platinum 8358, AVX-512, all-pairs search.\n",
+        machine.stamp(&command),
+        options.format,
+        options.solver.name(),
+        if options.process.is_some() {
+            "each configuration in a fresh process (its own peak memory)"
+        } else {
+            "in-process (peak memory from a reset peak)"
+        }
+    );
+    let _ = writeln!(
+        md,
+        "| particles | threads | steps run | total s (667 steps) | paper s | paper / ours | \
+         neighbours | assembly | solve | other | CG iterations / step | unknowns | peak RSS MB | \
+         diverged at step | ghosts |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut json_rows = Vec::new();
+    for s in &rows {
+        let p = s.phase_seconds.seconds();
+        let total = scaled(s.wall_seconds, s.steps);
+        let paper = paper_seconds(s.particles);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {} | {} | {} | {} |",
+            s.particles,
+            s.threads,
+            s.steps,
+            cell(s.wall_seconds, s.steps, 1),
+            paper.map_or("-".into(), |v| format!("{v:.0}")),
+            match (paper, s.diverged_at_step) {
+                (Some(v), None) => format!("{:.1} x", v / total),
+                (Some(_), Some(_)) => "not comparable (diverged)".into(),
+                (None, _) => "-".into(),
+            },
+            cell(p[0], s.steps, 1),
+            cell(p[1], s.steps, 1),
+            cell(p[2], s.steps, 1),
+            cell(p[3], s.steps, 1),
+            s.cg_iterations_mean,
+            s.unknowns_last,
+            s.peak_rss_bytes
+                .map_or("-".into(), |b| format!("{:.0}", b as f64 / 1e6)),
+            s.diverged_at_step
+                .map_or("-".into(), |step| step.to_string()),
+            s.ghosts
+        );
+        json_rows.push(json!({
+            "particles": s.particles, "threads": s.threads, "steps_run": s.steps,
+            "extrapolated": s.steps != FULL_STEPS, "seconds_667_steps": total,
+            "phases_667_steps": {"neighbours": scaled(p[0], s.steps),
+                "assembly": scaled(p[1], s.steps), "solve": scaled(p[2], s.steps),
+                "other": scaled(p[3], s.steps)},
+            "paper_seconds": paper, "cg_iterations_total": s.cg_iterations_total,
+            "unknowns_last": s.unknowns_last, "peak_rss_bytes": s.peak_rss_bytes,
+            "summary": s,
+        }));
+    }
+    let _ = writeln!(
+        md,
+        "\n## Preconditioners x particle counts\n\n{} steps of each (fixed dt = 0.003 s from \
+         rest, {}, f64, tol 1e-8, 2 threads, in-process). Setup: the preconditioner's \
+         preparation for each step's new matrix (Jacobi: the diagonal; SGS: colouring and \
+         reordered copy; multigrid: aggregation on 2 l0 cubes, Galerkin products, coarse \
+         factor); solve: the CG iterations.\n\n| particles | solver | CG iterations / step \
+         | setup s / step | solve s / step (without setup) | unknowns |\n\
+         |---|---|---|---|---|---|",
+        if options.quick {
+            SOLVER_STEPS / 4
+        } else {
+            SOLVER_STEPS
+        },
+        options.format
+    );
+    let mut json_solvers = Vec::new();
+    for s in &solver_rows {
+        let steps = s.steps.max(1) as f64;
+        let setup = s.preconditioner_setup_seconds / steps;
+        let solve = s.phase_seconds.solve / steps - setup;
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.1} | {:.4} | {:.4} | {} |",
+            s.particles, s.solver, s.cg_iterations_mean, setup, solve, s.unknowns_last
+        );
+        json_solvers.push(json!({"particles": s.particles, "solver": s.solver,
+            "cg_iterations_per_step": s.cg_iterations_mean, "setup_seconds_per_step": setup,
+            "solve_seconds_per_step": solve, "summary": s}));
+    }
+    let iterations = |particles: usize, solver: &str| {
+        solver_rows
+            .iter()
+            .find(|s| s.particles == particles && s.solver == solver)
+            .map(|s| s.cg_iterations_mean)
+    };
+    let (small, large) = (sizes[0], sizes[1]);
+    for solver in SolverKind::NAMES {
+        if let (Some(a), Some(b)) = (iterations(small, solver), iterations(large, solver)) {
+            let _ = writeln!(
+                md,
+                "\n{solver}: {:.2} x the iterations per step at {large} particles as at \
+                 {small} (target for the default: <= 1.5 x).",
+                b / a
+            );
+        }
+    }
+    let name = if options.quick {
+        "scale-quick"
+    } else {
+        "scale"
+    };
+    write_text(&options.out_dir.join(format!("{name}.md")), &md)?;
+    write_json(
+        &options.out_dir.join(format!("{name}.json")),
+        &json!({"machine": machine, "command": command, "format": options.format,
+            "solver": options.solver.name(), "results": json_rows,
+            "preconditioners": json_solvers}),
+    )?;
+    print!("{md}");
+    Ok(())
+}
+
+/// Every solver at every size for a few steps, in-process.
+fn preconditioners(options: &ScaleOptions, sizes: &[usize]) -> Result<Vec<Summary>, Error> {
+    let steps = if options.quick {
+        SOLVER_STEPS / 4
+    } else {
+        SOLVER_STEPS
+    };
+    let mut rows = Vec::new();
+    for &particles in sizes {
+        for solver in SolverKind::ALL {
+            let settings = bench_settings(
+                options.backend,
+                2,
+                &options.format,
+                solver,
+                SearchMethod::CellGrid,
+            );
+            let summary = Runner::new(dam_break(particles)?, settings)?
+                .run(&RunPlan::new(End::Steps(steps)), Hooks::default())
+                .map_err(|f| Error::Data(format!("{} run failed: {f}", solver.name())))?;
+            eprintln!(
+                "{particles} particles, {}: {:.1} iterations per step",
+                solver.name(),
+                summary.cg_iterations_mean
+            );
+            rows.push(summary);
+        }
+    }
+    Ok(rows)
+}

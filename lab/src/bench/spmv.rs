@@ -1,0 +1,228 @@
+//! `mps bench spmv`: SpMV of every registered format x backend x precision x {1, 2} threads
+//! on matrices shaped like the dam-break pressure matrices, next to a STREAM-triad bandwidth
+//! figure. Each figure is the median of repeated timed batches.
+
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use mps_kernels::formats::{visit_all, Format, FormatVisitor};
+use mps_kernels::synthetic::{benchmark_matrices, SyntheticMatrix};
+use mps_kernels::{Backend, BuildOptions, Real, SparseMatrix, Stored};
+use rayon::prelude::*;
+use serde_json::json;
+
+use crate::pages::{write_json, write_text, Machine};
+use mps::error::Error;
+
+#[derive(Clone, Debug)]
+pub struct SpmvOptions {
+    /// The 31 k-row matrix only, with fewer samples.
+    pub quick: bool,
+    pub out_dir: PathBuf,
+    pub backend: Backend,
+}
+
+/// Formats larger than this are not measured (the dense 31 k x 31 k matrix is 7.7 GB).
+const MAX_MATRIX_BYTES: u128 = 1 << 30;
+
+/// Median seconds of one call of `f`: `samples` batches, each long enough (>= 20 ms) that
+/// the clock's resolution does not matter.
+fn median_seconds(samples: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let start = Instant::now();
+    f();
+    let once = start.elapsed().as_secs_f64().max(1e-9);
+    let batch = ((0.02 / once).ceil() as usize).clamp(1, 10_000);
+    let mut times: Vec<f64> = (0..samples)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..batch {
+                f();
+            }
+            start.elapsed().as_secs_f64() / batch as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, Error> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Config(format!("cannot start {threads} threads: {e}")))
+}
+
+/// One measured configuration.
+struct Row {
+    format: &'static str,
+    backend: &'static str,
+    precision: &'static str,
+    threads: usize,
+    seconds: f64,
+    storage_bytes: usize,
+    padding_bytes: usize,
+    /// Bytes one SpMV must move at least: the matrix, x once and y once.
+    traffic_bytes: usize,
+}
+
+struct Measure<'a> {
+    matrix: &'a SyntheticMatrix,
+    samples: usize,
+    pools: &'a [(usize, rayon::ThreadPool)],
+    rows: Vec<Row>,
+}
+
+impl Measure<'_> {
+    fn run<F: Format, T: Stored<V>, V: Real>(&mut self, precision: &'static str) {
+        let m = self.matrix;
+        let bytes = (m.rows() as u128).pow(2) * core::mem::size_of::<T>() as u128;
+        if F::NAME == "dense" && bytes > MAX_MATRIX_BYTES {
+            return;
+        }
+        let x: Vec<V> = (0..m.rows())
+            .map(|i| V::from_f64(1.0 + (i % 7) as f64 * 0.1))
+            .collect();
+        let mut y = vec![V::zero(); m.rows()];
+        for backend in Backend::available() {
+            let Ok(matrix) =
+                m.assemble::<T, F::Matrix<T>>(&BuildOptions::for_backend::<V>(backend))
+            else {
+                continue;
+            };
+            let memory = matrix.memory();
+            for (threads, pool) in self.pools {
+                let seconds = pool.install(|| {
+                    median_seconds(self.samples, || matrix.spmv(backend, black_box(&x), &mut y))
+                });
+                self.rows.push(Row {
+                    format: F::NAME,
+                    backend: backend.name(),
+                    precision,
+                    threads: *threads,
+                    seconds,
+                    storage_bytes: memory.total(),
+                    padding_bytes: memory.padding,
+                    traffic_bytes: memory.total() + 2 * m.rows() * core::mem::size_of::<V>(),
+                });
+            }
+        }
+    }
+}
+
+impl FormatVisitor for Measure<'_> {
+    type Output = ();
+    fn visit<F: Format>(&mut self) {
+        self.run::<F, f64, f64>("f64");
+        self.run::<F, f32, f32>("f32");
+        self.run::<F, f32, f64>("mixed");
+    }
+}
+
+/// STREAM triad `a = b + s c` on `n` f64 per array: GB/s, bytes counted as STREAM does.
+fn triad(n: usize, samples: usize, pool: &rayon::ThreadPool) -> f64 {
+    let b = vec![1.0f64; n];
+    let c = vec![2.0f64; n];
+    let mut a = vec![0.0f64; n];
+    let seconds = pool.install(|| {
+        median_seconds(samples, || {
+            a.par_chunks_mut(1 << 14)
+                .zip(b.par_chunks(1 << 14).zip(c.par_chunks(1 << 14)))
+                .for_each(|(a, (b, c))| {
+                    for i in 0..a.len() {
+                        a[i] = b[i] + 3.0 * c[i];
+                    }
+                })
+        })
+    });
+    24.0 * n as f64 / seconds / 1e9
+}
+
+pub fn spmv(options: &SpmvOptions) -> Result<(), Error> {
+    let samples = if options.quick { 5 } else { 15 };
+    let pools = [(1, pool(1)?), (2, pool(2)?)];
+    let machine = Machine::describe(options.backend.name());
+    let command = if options.quick {
+        "mps bench spmv --quick"
+    } else {
+        "mps bench spmv"
+    };
+    let mut md = String::new();
+    let mut json = Vec::new();
+    let _ = writeln!(
+        md,
+        "# SpMV: formats x backends x precisions\n\n{} Medians of {samples} timed batches; \
+         effective GB/s counts the matrix storage (padding included) plus x and y once. The \
+         machine is shared: expect swings of up to 1.7 x between runs; compare rows of one \
+         run only.\n\n## STREAM triad (machine bandwidth)\n\n| arrays | threads | GB/s |\n\
+         |---|---|---|",
+        machine.stamp(command)
+    );
+    for (n, label) in [(1usize << 19, "L3 (12 MB)"), (1 << 24, "DRAM (400 MB)")] {
+        for (threads, pool) in &pools {
+            let gbs = triad(n, samples, pool);
+            let _ = writeln!(md, "| {label} | {threads} | {gbs:.1} |");
+            json.push(
+                json!({"kind": "stream_triad", "arrays": label, "threads": threads,
+                "gb_per_s": gbs}),
+            );
+        }
+    }
+    for (label, matrix) in benchmark_matrices(!options.quick) {
+        eprintln!("spmv: {label} matrix, {} rows", matrix.rows());
+        let mut measure = Measure {
+            matrix: &matrix,
+            samples,
+            pools: &pools,
+            rows: Vec::new(),
+        };
+        visit_all(&mut measure);
+        let (rows, nnz) = (matrix.rows(), matrix.nnz());
+        let _ = writeln!(
+            md,
+            "\n## {label} matrix: {rows} rows, {nnz} nonzeros ({:.1} a row)\n\n\
+             | format | backend | precision | threads | median us | ns/nnz | GB/s | storage MB \
+             | padding MB |\n|---|---|---|---|---|---|---|---|---|",
+            nnz as f64 / rows as f64
+        );
+        for row in &measure.rows {
+            let ns_per_nnz = row.seconds * 1e9 / nnz as f64;
+            let gbs = row.traffic_bytes as f64 / row.seconds / 1e9;
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {:.1} | {:.3} | {:.1} | {:.2} | {:.2} |",
+                row.format,
+                row.backend,
+                row.precision,
+                row.threads,
+                row.seconds * 1e6,
+                ns_per_nnz,
+                gbs,
+                row.storage_bytes as f64 / 1e6,
+                row.padding_bytes as f64 / 1e6
+            );
+            json.push(json!({
+                "kind": "spmv", "matrix": label, "rows": rows, "nnz": nnz,
+                "format": row.format, "backend": row.backend, "precision": row.precision,
+                "threads": row.threads, "median_seconds": row.seconds, "ns_per_nnz": ns_per_nnz,
+                "effective_gb_per_s": gbs, "storage_bytes": row.storage_bytes,
+                "padding_bytes": row.padding_bytes,
+            }));
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nThe dense format is left out where it would need more than {:.1} GB.",
+        MAX_MATRIX_BYTES as f64 / 1e9
+    );
+    let name = if options.quick { "spmv-quick" } else { "spmv" };
+    write_text(&options.out_dir.join(format!("{name}.md")), &md)?;
+    write_json(
+        &options.out_dir.join(format!("{name}.json")),
+        &json!({ "machine": machine, "command": command, "cpu": machine.cpu, "results": json }),
+    )?;
+    print!("{md}");
+    Ok(())
+}

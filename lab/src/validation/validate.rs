@@ -1,0 +1,934 @@
+//! `mps validate`: the textbook and the improved scheme side by side, each at several
+//! resolutions at a fixed Courant number: still water against the hydrostatic pressure, the
+//! wall pressure of a dam break against Lobovsky et al. (2014), and the dam break's front and
+//! residual height against Martin & Moyce (1952) and Koshizuka & Oka (1996); then the targets
+//! measured. Writes docs/results/validation.md, a JSON file with every metric, and PNG plots.
+//! Every headline error is raw (no fitted time shift); a shift is only shown beside.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::path::PathBuf;
+
+use serde_json::json;
+
+use super::dam_break::{
+    run_column, ColumnCase, ColumnRun, FitPair, PublishedMps, Stepping, KO_EXPERIMENT,
+    KO_FRONT_FILE, KO_MPS,
+};
+use super::record::{settings, trend, COURANT, HOLD, SCHEMES, SETTINGS_TEXT};
+use super::reference::reference;
+use super::still_water::{self, run_still_water, StillWaterRun, TARGET};
+use super::wall_pressure::{self, run_wall_pressure, Experiment, WallPressureRun};
+use crate::pages::{write_json, write_text, Machine};
+use crate::plot::{xy_plot, Mark, Series};
+use mps::error::Error;
+use mps::scene::dam_break_3d;
+use mps::scheme::Preset;
+
+#[derive(Clone, Debug)]
+pub struct ValidateOptions {
+    /// One resolution of each study, in well under a minute (the CI size).
+    pub quick: bool,
+    /// Add the finest level of each study: still water at l0 = 0.01, the dam break at
+    /// l0 = 0.075 / 8 (about 200,000 particles); an hour or more on 2 cores.
+    pub finest: bool,
+    /// Where the result files go.
+    pub out_dir: PathBuf,
+}
+
+/// Fronts are compared up to this dimensionless time: the front reaches the far wall soon
+/// after (Z = 4 at the textbook's tank length).
+const FRONT_UNTIL: f64 = 3.0;
+
+/// The dam break's front target: RMS against Martin & Moyce Table 2, raw, at the
+/// 30,976-particle default run.
+pub const FRONT_TARGET: f64 = 0.05;
+
+/// What each study runs.
+struct Plan {
+    still: Vec<f64>,
+    still_end: f64,
+    wall: Vec<f64>,
+    dam: Vec<f64>,
+    dam_end: f64,
+    /// The 30,976-particle dam break with the default adaptive step.
+    target_run: bool,
+    square: Vec<f64>,
+}
+
+impl Plan {
+    fn new(quick: bool, finest: bool) -> Self {
+        if quick {
+            return Plan {
+                still: vec![0.04],
+                still_end: 1.0,
+                wall: vec![0.0375],
+                dam: vec![0.0375],
+                dam_end: 0.4,
+                target_run: false,
+                square: vec![],
+            };
+        }
+        let mut still = vec![0.04, 0.02 * std::f64::consts::SQRT_2, 0.02];
+        let mut dam = vec![0.075, 0.0375, 0.01875];
+        if finest {
+            still.push(0.01);
+            dam.push(0.009375);
+        }
+        Plan {
+            still,
+            still_end: TARGET.end_time,
+            wall: vec![0.03, 0.015, 0.01],
+            dam,
+            dam_end: 1.2,
+            target_run: true,
+            square: vec![0.0375, 0.01875],
+        }
+    }
+}
+
+/// Everything measured.
+struct Results {
+    still: Vec<StillWaterRun>,
+    experiment: Experiment,
+    wall: Vec<WallPressureRun>,
+    dam: Vec<ColumnRun>,
+    target: Vec<ColumnRun>,
+    squares: Vec<ColumnRun>,
+    published: PublishedMps,
+}
+
+fn failed(failure: &Option<String>) -> String {
+    match failure {
+        None => String::new(),
+        Some(e) => format!(" (FAILED: {e})"),
+    }
+}
+
+pub fn validate(args: &ValidateOptions) -> Result<(), Error> {
+    let plan = Plan::new(args.quick, args.finest);
+    let textbook = ColumnCase::textbook()?;
+    let square = ColumnCase::square()?;
+    eprintln!(
+        "mps validate: textbook and improved; still water at l0 = {:?}, wall pressure at {:?}, \
+         dam break at {:?}{}, square column at {:?}{}",
+        plan.still,
+        plan.wall,
+        plan.dam,
+        if plan.target_run {
+            " and the 30,976-particle default run"
+        } else {
+            ""
+        },
+        plan.square,
+        if args.quick {
+            ""
+        } else {
+            " (an hour or more on 2 cores)"
+        }
+    );
+    let still_d = still_water::description();
+    let mut still = Vec::new();
+    for &l0 in &plan.still {
+        for scheme in SCHEMES {
+            let run = run_still_water(&still_d, scheme, l0, plan.still_end, settings())?;
+            eprintln!(
+                "  still water {scheme} l0 = {l0:.4}: pressure L2 {:.4}, max speed (2nd half) \
+                 {:.2e} m/s, {:.0} s{}",
+                run.pressure_l2,
+                run.max_speed_second_half,
+                run.wall_seconds,
+                failed(&run.failure)
+            );
+            still.push(run);
+        }
+    }
+    let experiment = Experiment::load()?;
+    let mut wall = Vec::new();
+    for &l0 in &plan.wall {
+        for scheme in SCHEMES {
+            let run = run_wall_pressure(scheme, l0, &experiment, settings())?;
+            eprintln!(
+                "  wall pressure {scheme} l0 = {l0}: sensor 2 peak P* {:.2} at {:.3} s, \
+                 plateau {:.2}, inside band {:.2}, {:.0} s{}",
+                run.peaks[1].peak,
+                run.peaks[1].peak_time,
+                run.band.plateau,
+                run.band.inside_fraction,
+                run.wall_seconds,
+                failed(&run.failure)
+            );
+            wall.push(run);
+        }
+    }
+    let column = |case: &ColumnCase, scheme: Preset, l0, stepping, end| {
+        let run = run_column(case, scheme, l0, stepping, end, FRONT_UNTIL, settings())?;
+        eprintln!(
+            "  {} {scheme} l0 = {l0} ({stepping:?}): front RMS {:.3}, {:.0} s{}",
+            case.name,
+            run.front_rms(),
+            run.wall_seconds,
+            failed(&run.failure)
+        );
+        Ok::<ColumnRun, Error>(run)
+    };
+    let mut dam = Vec::new();
+    for &l0 in &plan.dam {
+        for scheme in SCHEMES {
+            dam.push(column(
+                &textbook,
+                scheme,
+                l0,
+                Stepping::FixedCourant,
+                plan.dam_end,
+            )?);
+        }
+    }
+    let mut target = Vec::new();
+    if plan.target_run {
+        for scheme in SCHEMES {
+            target.push(column(
+                &textbook,
+                scheme,
+                dam_break_3d::presets()[1].1,
+                Stepping::SceneDefault,
+                plan.dam_end,
+            )?);
+        }
+    }
+    let mut squares = Vec::new();
+    for &l0 in &plan.square {
+        for scheme in SCHEMES {
+            squares.push(column(&square, scheme, l0, Stepping::FixedCourant, 0.5)?);
+        }
+    }
+    let results = Results {
+        still,
+        experiment,
+        wall,
+        dam,
+        target,
+        squares,
+        published: PublishedMps::measure(FRONT_UNTIL)?,
+    };
+    report(args, &textbook, &square, &results)
+}
+
+fn percent(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.1} %", 100.0 * v)
+    } else {
+        "-".into()
+    }
+}
+
+fn number(v: f64, decimals: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.decimals$}")
+    } else {
+        "-".into()
+    }
+}
+
+fn fit_cells(f: &Option<FitPair>) -> String {
+    match f {
+        Some(f) => format!(
+            "{} | {} (shift {:+.2})",
+            percent(f.rms_relative),
+            percent(f.shifted_rms_relative),
+            f.shift
+        ),
+        None => "- | -".into(),
+    }
+}
+
+/// "completed" or "failed at t = ... s" (the reason goes below the table).
+fn status(failure: &Option<String>, reached: f64) -> String {
+    match failure {
+        None => "completed".into(),
+        Some(_) => format!("**failed** at t = {reached:.3} s"),
+    }
+}
+
+/// The distinct failure messages of a table, as a list under it.
+fn failures<'a>(md: &mut String, rows: impl Iterator<Item = (String, &'a Option<String>)>) {
+    for (what, failure) in rows {
+        if let Some(e) = failure {
+            let _ = writeln!(md, "- {what}: {e}");
+        }
+    }
+}
+
+/// `"falls (0.04 -> 0.02)"`-style cells: how each scheme's error moves between consecutive
+/// levels.
+fn trends(levels: &[(f64, f64)]) -> String {
+    let words = trend(levels);
+    if words.is_empty() {
+        return "- (one level)".into();
+    }
+    words
+        .iter()
+        .zip(levels.windows(2))
+        .map(|(w, pair)| {
+            format!(
+                "{w} ({} -> {}: {} -> {})",
+                number(pair[0].0, 4),
+                number(pair[1].0, 4),
+                percent(pair[0].1),
+                percent(pair[1].1)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn levels<T>(runs: &[T], scheme: Preset, pick: impl Fn(&T) -> (&str, f64, f64)) -> Vec<(f64, f64)> {
+    runs.iter()
+        .map(&pick)
+        .filter(|(s, _, _)| *s == scheme.name())
+        .map(|(_, l0, e)| (l0, e))
+        .collect()
+}
+
+fn yes_no(ok: bool) -> &'static str {
+    if ok {
+        "**met**"
+    } else {
+        "**not met**"
+    }
+}
+
+fn report(
+    args: &ValidateOptions,
+    textbook: &ColumnCase,
+    square: &ColumnCase,
+    r: &Results,
+) -> Result<(), Error> {
+    let machine = Machine::describe(&mps_kernels::Backend::detect().to_string());
+    let name = if args.quick {
+        "validation-quick"
+    } else {
+        "validation"
+    };
+    let command = format!(
+        "mps validate{}{}",
+        if args.quick { " --quick" } else { "" },
+        if args.finest { " --finest" } else { "" }
+    );
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Validation against experiments and exact solutions\n\n{}\n\n\
+         The textbook scheme and the improved preset (`[mps] scheme = \"improved\"`, \
+         src/scheme.rs, as built at this commit) run the same cases. Every resolution study \
+         keeps the Courant number fixed, not the step: `dt = {COURANT} l0 / sqrt(2 g H)` \
+         (H the fluid's top above the floor, the speed of a free fall from it), adapting \
+         below it if a particle moves faster. Solver: {SETTINGS_TEXT}. Every headline error \
+         is raw; where a fitted time shift is shown, it is beside the raw number, never \
+         instead of it. A run that fails (diverges) is reported as failed, with no error.\n",
+        machine.stamp(&command)
+    );
+    targets(&mut md, r);
+    still_section(&mut md, r);
+    wall_section(&mut md, r);
+    dam_section(&mut md, textbook, r);
+    let images: Vec<String> = plot_files(name, r);
+    let _ = writeln!(md, "\n## Plots\n");
+    for file in &images {
+        let _ = writeln!(md, "![{file}]({file})");
+    }
+
+    let dir = &args.out_dir;
+    write_json(
+        &dir.join(format!("{name}.json")),
+        &json!({
+            "machine": machine,
+            "command": command,
+            "courant": COURANT,
+            "settings": SETTINGS_TEXT,
+            "front_until_T": FRONT_UNTIL,
+            "height_until_tau": textbook.height_time_of_front_time(FRONT_UNTIL),
+            "targets": target_json(r),
+            "still_water": { "target": TARGET, "runs": r.still },
+            "wall_pressure": { "experiment": r.experiment, "runs": r.wall },
+            "dam_break_n2_2": r.dam,
+            "dam_break_target": r.target,
+            "published_mps_front": r.published,
+            "square_column_n2_1": r.squares,
+        }),
+    )?;
+    write_text(&dir.join(format!("{name}.md")), &md)?;
+    plots(dir, name, textbook, square, r)?;
+    eprintln!("wrote {}", dir.join(format!("{name}.md")).display());
+    print!("{md}");
+    Ok(())
+}
+
+/// The improved run of the still-water target, if this validation ran it.
+fn still_target(r: &Results) -> Option<&StillWaterRun> {
+    r.still.iter().find(|s| {
+        s.scheme == Preset::Improved.name()
+            && (s.l0 - TARGET.l0).abs() < 1e-12
+            && s.end_time == TARGET.end_time
+    })
+}
+
+fn front_target_met(run: &ColumnRun) -> bool {
+    // Ghosts alone do not break it: splash thrown over the open top's rim leaves the domain
+    // outside the tank, and a particle that leaves through a wall is caught inside it on the
+    // way (the step keeps it below 0.2 l0, the wall body is 3 l0 deep).
+    run.failure.is_none() && run.front_rms() <= FRONT_TARGET && run.through_walls == 0
+}
+
+fn target_json(r: &Results) -> serde_json::Value {
+    json!({
+        "still_water_improved": still_target(r).map(|s| json!({
+            "pressure_l2": s.pressure_l2,
+            "max_speed_second_half": s.max_speed_second_half,
+            "met": s.meets(&TARGET),
+        })),
+        "dam_break_front": r.target.iter().map(|run| json!({
+            "scheme": run.scheme,
+            "front_rms": run.front_rms(),
+            "ghosts": run.ghosts,
+            "through_walls": run.through_walls,
+            "over_rim": run.over_rim,
+            "met": front_target_met(run),
+        })).collect::<Vec<_>>(),
+        "still_water_trend": SCHEMES.iter().map(|&s| json!({
+            "scheme": s.name(),
+            "trend": trend(&levels(&r.still, s, |x| (x.scheme, x.l0, x.pressure_l2))),
+        })).collect::<Vec<_>>(),
+        "front_trend": SCHEMES.iter().map(|&s| json!({
+            "scheme": s.name(),
+            "trend": trend(&levels(&r.dam, s, |x| (x.scheme, x.l0, x.front_rms()))),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn targets(md: &mut String, r: &Results) {
+    let _ = writeln!(
+        md,
+        "## Targets\n\n| target | scheme | measured | result |\n|---|---|---|---|"
+    );
+    match still_target(r) {
+        Some(s) => {
+            let _ = writeln!(
+                md,
+                "| still water 0.5 m deep, l0 = {}, {} s: pressure L2 <= {}, largest fluid \
+                 speed over the second second <= {} m/s | improved | L2 {}, speed {} m/s{} | {} |",
+                TARGET.l0,
+                TARGET.end_time,
+                percent(TARGET.pressure_l2),
+                TARGET.max_speed,
+                percent(s.pressure_l2),
+                number(s.max_speed_second_half, 4),
+                if s.failure.is_some() { ", failed" } else { "" },
+                yes_no(s.meets(&TARGET))
+            );
+        }
+        None => {
+            let _ = writeln!(
+                md,
+                "| still water 0.5 m deep, l0 = {}, {} s | improved | not run (--quick) | - |",
+                TARGET.l0, TARGET.end_time
+            );
+        }
+    }
+    if r.target.is_empty() {
+        let _ = writeln!(
+            md,
+            "| 30,976-particle dam break, default adaptive step: front RMS vs Martin & Moyce \
+             Table 2 <= 5 % raw, no particle through a wall | both | not run (--quick) | - |"
+        );
+    }
+    for run in &r.target {
+        let _ = writeln!(
+            md,
+            "| 30,976-particle dam break, default adaptive step: front RMS vs Martin & Moyce \
+             Table 2 <= {} raw, no particle through a wall | {} | front {}, {} through walls \
+             ({} particles over the rim, {} ghosts){} | {} |",
+            percent(FRONT_TARGET),
+            run.scheme,
+            percent(run.front_rms()),
+            run.through_walls,
+            run.over_rim,
+            run.ghosts,
+            if run.failure.is_some() {
+                ", failed"
+            } else {
+                ""
+            },
+            yes_no(front_target_met(run))
+        );
+    }
+    for scheme in SCHEMES {
+        let still = levels(&r.still, scheme, |x| (x.scheme, x.l0, x.pressure_l2));
+        let front = levels(&r.dam, scheme, |x| (x.scheme, x.l0, x.front_rms()));
+        for (what, lv) in [
+            ("still-water pressure L2", still),
+            ("dam-break front RMS (fixed Courant)", front),
+        ] {
+            let words = trend(&lv);
+            let ok = !words.is_empty() && words.iter().all(|w| *w == "falls" || *w == "holds");
+            let _ = writeln!(
+                md,
+                "| {what} falls (or holds) as l0 shrinks | {scheme} | {} | {} |",
+                trends(&lv),
+                if words.is_empty() { "-" } else { yes_no(ok) }
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n'holds': the finer level's error is at most {:.0} % above the coarser one's.\n",
+        100.0 * HOLD
+    );
+}
+
+fn still_section(md: &mut String, r: &Results) {
+    let _ = writeln!(
+        md,
+        "## Still water\n\nWater 0.5 m deep in a 0.3 x 0.6 x 0.3 m tank \
+         (validation/still-water.toml), at rest from t = 0, for {} s (the target's time: {} \
+         s). Pressure of every fluid particle at the end against rho g (H - y), H the top edge of the top layer (the depth \
+         column: H above the floor face); the largest fluid speed over the second half of the \
+         run, all of it spurious.\n\n| scheme | l0 (m) | particles | steps | wall s | depth H \
+         (m) | pressure L2 | pressure Linf | max speed, 2nd half (m/s) | max speed (m/s) | \
+         surface drift (m) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|",
+        r.still.first().map_or(TARGET.end_time, |s| s.end_time),
+        TARGET.end_time
+    );
+    for s in &r.still {
+        let _ = writeln!(
+            md,
+            "| {} | {:.4} | {} | {} | {:.0} | {:.3} | {} | {} | {} | {} | {} | {} |",
+            s.scheme,
+            s.l0,
+            s.particles,
+            s.steps,
+            s.wall_seconds,
+            s.depth,
+            percent(s.pressure_l2),
+            percent(s.pressure_linf),
+            sci(s.max_speed_second_half),
+            sci(s.max_speed),
+            sci(s.surface_drift),
+            status(&s.failure, s.reached_time)
+        );
+    }
+    failures(
+        md,
+        r.still
+            .iter()
+            .map(|s| (format!("{} at l0 = {:.4}", s.scheme, s.l0), &s.failure)),
+    );
+}
+
+fn sci(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.2e}")
+    } else {
+        "-".into()
+    }
+}
+
+fn wall_section(md: &mut String, r: &Results) {
+    let e = &r.experiment;
+    let _ = writeln!(
+        md,
+        "\n## Wall pressure: dam break against Lobovsky et al. (2014), H = 300 mm\n\n\
+         Lobovsky, Botia-Vera, Castellana, Mas-Soler & Souto-Iglesias, J. Fluids Struct. 48 \
+         (2014) 407-434: a 0.6 m long, 0.3 m high column across a 0.15 m wide, 1.61 m long \
+         tank; sensors on the downstream wall's centreline at 3, 15, 30 and 80 mm \
+         (validation/lobovsky-2014-h300.toml; sensor diameter and exact lateral positions not \
+         confirmed). Simulated pressure: the probe's kernel average at each sensor centre on \
+         the wall face, averaged over 1 ms at the data's 1 kHz sample times; P* = p / (rho g \
+         H), t* = t sqrt(g / H), rho = 997 kg/m^3, g = 9.81 m/s^2. **Times are raw**: t = 0 is \
+         the start of the run, and in the experiment (believed to be) the start of the gate's \
+         motion (about 0.07 s to lift), while the simulated gate vanishes at once; the shift \
+         that aligns the arrivals (first P* > {}) is shown beside. Peaks are the largest P* \
+         before t* = {}; the per-run peak statistics of the paper's Table 2 (median [2.5 %, \
+         97.5 %]) are the reference for them. Sensor 2 (15 mm) is also compared with the \
+         sample-wise 2.5-97.5 % band of the repeated runs: the mean over t* in [{}, {}] \
+         (quasi-hydrostatic; experiment: median {:.3}, band mean [{:.3}, {:.3}]) and the \
+         fraction of the band's samples in t* in [{}, {}] the signal lies inside. The band's \
+         median arrives at t = {:.4} s and peaks at P* = {:.3} at t = {:.4} s.\n",
+        wall_pressure::ARRIVAL,
+        wall_pressure::IMPACT_UNTIL,
+        wall_pressure::PLATEAU[0],
+        wall_pressure::PLATEAU[1],
+        e.plateau[1],
+        e.plateau[0],
+        e.plateau[2],
+        wall_pressure::BAND_WINDOW[0],
+        wall_pressure::BAND_WINDOW[1],
+        e.arrival_time,
+        e.median_peak,
+        e.median_peak_time,
+    );
+    let _ = writeln!(
+        md,
+        "### Sensor 2 against the band\n\n| scheme | l0 (m) | particles | steps | wall s | peak \
+         P* (Table 2: {:.2} [{:.2}, {:.2}]) | peak t (s) | arrival t (s) | shift (s) | \
+         plateau P* | inside band, raw | inside band, shifted | status |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        e.peaks[1][1], e.peaks[1][0], e.peaks[1][2]
+    );
+    for w in &r.wall {
+        let b = &w.band;
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.0} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            w.scheme,
+            w.l0,
+            w.particles,
+            w.steps,
+            w.wall_seconds,
+            number(w.peaks[1].peak, 2),
+            number(w.peaks[1].peak_time, 4),
+            number(b.arrival_time, 4),
+            number(b.shift, 4),
+            number(b.plateau, 3),
+            percent(b.inside_fraction),
+            percent(b.inside_fraction_shifted),
+            status(&w.failure, w.reached_time)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n### Impact peaks of sensors 1-4 against Table 2 (P*, raw times)\n\n| scheme | \
+         l0 (m) | sensor | z (mm) | peak P* | peak t (s) | Table 2 median [2.5 %, 97.5 %] | \
+         peak / median | inside |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    for w in &r.wall {
+        for p in &w.peaks {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {:.2} [{:.2}, {:.2}] | {} | {} |",
+                w.scheme,
+                w.l0,
+                p.sensor,
+                p.z_mm,
+                number(p.peak, 2),
+                number(p.peak_time, 4),
+                p.experiment[1],
+                p.experiment[0],
+                p.experiment[2],
+                number(p.ratio, 2),
+                if p.inside { "yes" } else { "no" }
+            );
+        }
+    }
+    failures(
+        md,
+        r.wall
+            .iter()
+            .map(|w| (format!("{} at l0 = {}", w.scheme, w.l0), &w.failure)),
+    );
+}
+
+fn column_rows(md: &mut String, runs: &[ColumnRun], with_height: bool) {
+    for run in runs {
+        let height = if with_height {
+            format!(
+                " {} | {} |",
+                fit_cells(&run.height_error),
+                fit_cells(&run.ko_front_error)
+            )
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.0} | {} |{height} {} / {} / {} | {} |",
+            run.scheme,
+            run.l0,
+            run.particles,
+            run.steps,
+            run.wall_seconds,
+            fit_cells(&run.front_error),
+            run.ghosts,
+            run.over_rim,
+            run.through_walls,
+            status(&run.failure, run.reached_time)
+        );
+    }
+}
+
+fn dam_section(md: &mut String, textbook: &ColumnCase, r: &Results) {
+    let height_until = textbook.height_time_of_front_time(FRONT_UNTIL);
+    let _ = writeln!(
+        md,
+        "\n## Dam break, n^2 = 2 (the textbook case): fixed-Courant resolution study\n\n\
+         The built-in dam break (a 0.25 x 0.5 x 0.3 m column in a 1 x 0.6 x 0.3 m tank) in \
+         the references' dimensionless variables: Z = x / a against T = t sqrt(2 g / a), \
+         H = h / (2 a) against tau = t sqrt(g / a), a and the initial height those of the \
+         column as the particles discretise it (layers x l0, the wall face l0/2 behind the \
+         first layer), so Z = H = 1 at t = 0 at every resolution. The front is the largest x \
+         of a fluid particle with a fluid neighbour; the residual height h is a level gauge's \
+         (the fluid's number density along the vertical, so not the highest splash) over the \
+         middle of the width, one kernel radius (2.1 l0) in front of the back wall, where its \
+         kernel holds no wall particle. The error is the RMS of the relative error at the \
+         tabulated times (our log interpolated in time), fronts up to T = {FRONT_UNTIL} and \
+         heights up to the same time (tau = {height_until:.2}): the front reaches the far \
+         wall soon after, and the reflected bore then makes the flow a closed tank's, not the \
+         experiments' open bed; 'shifted' fits a gate-release offset (the simulation read at \
+         T - shift, |shift| <= 0.5) and is shown beside the raw error only. Ghosts: particles that \
+         left the domain by the end. Over the rim: fluid particles that rose above the open \
+         top's rim (the splash of the far-wall impact; most fall down outside the tank and \
+         become ghosts). Through walls: fluid particles that, at any step, lay more than l0/2 \
+         inside a wall body (past the centres of its first layer, short of its outermost or \
+         top layer), or outside the walls below the rim without having been above it.\n\n| scheme | l0 (m) | particles | steps | wall s | front vs M&M \
+         Table 2, raw | shifted | height vs M&M Table 6, raw | shifted | front vs K&O 1996 \
+         experiment, raw | shifted | ghosts / over the rim / through walls | status |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    column_rows(md, &r.dam, true);
+    if !r.target.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n### The 30,976-particle default run\n\nl0 = 0.01875 with the default adaptive \
+             step of `mps run` (Courant 0.2, at most 3 ms).\n\n| scheme | l0 (m) | particles | \
+             steps | wall s | front vs M&M Table 2, raw | shifted | height vs M&M Table 6, raw \
+             | shifted | front vs K&O 1996 experiment, raw | shifted | ghosts / over the rim / through walls | \
+             status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        column_rows(md, &r.target, true);
+    }
+    let p = &r.published;
+    let _ = writeln!(
+        md,
+        "\n### The method's published result by the same measure\n\nKoshizuka & Oka's (1996) \
+         own MPS front (2D, the curve of their figure as digitised, \
+         data/validation/{KO_FRONT_FILE}) against the same references up to T = {:.2} \
+         (the curve's end, or T = {FRONT_UNTIL}): what the textbook method gave its \
+         authors.\n\n| curve | front vs M&M Table 2, raw | shifted | front vs K&O 1996 \
+         experiment, raw | shifted |\n\
+         |---|---|---|---|---|\n| Koshizuka & Oka 1996, MPS | {} | {} |",
+        p.until,
+        fit_cells(&Some(p.front_error)),
+        fit_cells(&Some(p.ko_front_error))
+    );
+    if !r.squares.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n## Square column, n^2 = 1 (Martin & Moyce Table 1), fixed Courant\n\nTable 1 \
+             comes from a single third-party transcription (see the caveat in its CSV).\n\n\
+             | scheme | l0 (m) | particles | steps | wall s | front vs M&M Table 1, raw | \
+             shifted | ghosts / over the rim / through walls | status |\n|---|---|---|---|---|---|---|---|---|"
+        );
+        column_rows(md, &r.squares, false);
+    }
+    failures(
+        md,
+        r.dam
+            .iter()
+            .chain(&r.target)
+            .chain(&r.squares)
+            .map(|c| (format!("{} at l0 = {}", c.scheme, c.l0), &c.failure)),
+    );
+}
+
+fn plot_files(name: &str, r: &Results) -> Vec<String> {
+    let mut files = vec![
+        format!("{name}_still_speed.png"),
+        format!("{name}_still_pressure.png"),
+    ];
+    for scheme in SCHEMES {
+        files.push(format!("{name}_wall_pressure_{scheme}.png"));
+    }
+    for scheme in SCHEMES {
+        files.push(format!("{name}_front_{scheme}.png"));
+        files.push(format!("{name}_height_{scheme}.png"));
+    }
+    if !r.squares.is_empty() {
+        files.push(format!("{name}_square.png"));
+    }
+    files
+}
+
+fn points(name: &str, file: &str, series: Option<&str>) -> Result<Series, Error> {
+    Ok(Series {
+        name: name.into(),
+        points: reference(file, series)?.points,
+        mark: Mark::Points,
+    })
+}
+
+fn line(name: String, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        name,
+        points,
+        mark: Mark::Line,
+    }
+}
+
+fn plots(
+    dir: &Path,
+    name: &str,
+    textbook: &ColumnCase,
+    square: &ColumnCase,
+    r: &Results,
+) -> Result<(), Error> {
+    let draw = |file: String, title: &str, x: &str, y: &str, series: Vec<Series>| {
+        xy_plot(&dir.join(&file), title, x, y, &series)
+            .map_err(Error::io(format!("drawing {file}")))
+    };
+    // Spurious speed over time, per scheme and resolution (log scale: it spans decades).
+    let speed = r
+        .still
+        .iter()
+        .map(|s| {
+            line(
+                format!("{}, l0 = {:.4}", s.scheme, s.l0),
+                s.speeds
+                    .iter()
+                    .filter(|p| p.0 > 0.0)
+                    .map(|&(t, u)| (t, u.max(1e-6).log10()))
+                    .collect(),
+            )
+        })
+        .collect();
+    draw(
+        format!("{name}_still_speed.png"),
+        "Still water: largest fluid speed",
+        "t (s)",
+        "log10 max|u| (m/s)",
+        speed,
+    )?;
+    // Pressure against depth at the finest level, per scheme.
+    let finest = r.still.iter().map(|s| s.l0).fold(f64::INFINITY, f64::min);
+    let mut profile: Vec<Series> = r
+        .still
+        .iter()
+        .filter(|s| s.l0 == finest)
+        .map(|s| Series {
+            name: format!("{}, l0 = {:.4}{}", s.scheme, s.l0, failed_mark(&s.failure)),
+            points: s.profile.clone(),
+            mark: Mark::Points,
+        })
+        .collect();
+    let deepest = r.still.iter().map(|s| s.depth).fold(0.0, f64::max);
+    profile.push(line(
+        "rho g (H - y)".into(),
+        vec![(0.0, 0.0), (deepest, 1000.0 * 9.8 * deepest)],
+    ));
+    draw(
+        format!("{name}_still_pressure.png"),
+        "Still water: pressure against depth at the end",
+        "depth H - y (m)",
+        "p (Pa)",
+        profile,
+    )?;
+    // Sensor 2 against the band, per scheme.
+    let e = &r.experiment;
+    for scheme in SCHEMES {
+        let band = |k: usize, label: &str| {
+            line(
+                label.into(),
+                e.band
+                    .iter()
+                    .map(|&(t, b)| (wall_pressure::t_star(t), b[k]))
+                    .filter(|p| p.0 <= wall_pressure::t_star(wall_pressure::end_time()))
+                    .collect(),
+            )
+        };
+        let mut series = vec![
+            band(0, "experiment 2.5 %"),
+            band(1, "experiment median"),
+            band(2, "experiment 97.5 %"),
+        ];
+        series.extend(
+            r.wall
+                .iter()
+                .filter(|w| w.scheme == scheme.name())
+                .map(|w| {
+                    line(
+                        format!("{scheme}, l0 = {}{}", w.l0, failed_mark(&w.failure)),
+                        w.signal
+                            .iter()
+                            .map(|&(t, p)| (t, p.clamp(-1.0, 6.0)))
+                            .collect(),
+                    )
+                }),
+        );
+        draw(
+            format!("{name}_wall_pressure_{scheme}.png"),
+            &format!("Sensor 2 (z = 15 mm), {scheme}: raw time, P* clipped to [-1, 6]"),
+            "t* = t sqrt(g/H)",
+            "P* = p/(rho g H)",
+            series,
+        )?;
+    }
+    for scheme in SCHEMES {
+        let runs: Vec<&ColumnRun> = r.dam.iter().filter(|c| c.scheme == scheme.name()).collect();
+        let sim = |pick: fn(&ColumnRun) -> &Vec<(f64, f64)>| -> Vec<Series> {
+            runs.iter()
+                .map(|c| {
+                    line(
+                        format!("{scheme}, l0 = {}{}", c.l0, failed_mark(&c.failure)),
+                        pick(c).clone(),
+                    )
+                })
+                .collect()
+        };
+        let mut front = sim(|c| &c.front);
+        front.push(points("Martin & Moyce Table 2", textbook.front_file, None)?);
+        front.push(points(
+            "Koshizuka & Oka 1996, experiment",
+            KO_FRONT_FILE,
+            Some(KO_EXPERIMENT),
+        )?);
+        let mut ko_mps = points("Koshizuka & Oka 1996, MPS", KO_FRONT_FILE, Some(KO_MPS))?;
+        ko_mps.mark = Mark::Line;
+        front.push(ko_mps);
+        draw(
+            format!("{name}_front_{scheme}.png"),
+            &format!("Surge front, n^2 = 2, {scheme}, fixed Courant"),
+            "T = t sqrt(2g/a)",
+            "Z = x/a",
+            front,
+        )?;
+        let mut height = sim(|c| &c.height);
+        if let Some(file) = textbook.height_file {
+            height.push(points("Martin & Moyce Table 6", file, None)?);
+        }
+        draw(
+            format!("{name}_height_{scheme}.png"),
+            &format!("Residual column height, n^2 = 2, {scheme}, fixed Courant"),
+            "tau = t sqrt(g/a)",
+            "H = h/(2a)",
+            height,
+        )?;
+    }
+    if !r.squares.is_empty() {
+        let mut series: Vec<Series> = r
+            .squares
+            .iter()
+            .map(|c| {
+                line(
+                    format!("{}, l0 = {}{}", c.scheme, c.l0, failed_mark(&c.failure)),
+                    c.front.clone(),
+                )
+            })
+            .collect();
+        series.push(points("Martin & Moyce Table 1", square.front_file, None)?);
+        draw(
+            format!("{name}_square.png"),
+            "Surge front, n^2 = 1, fixed Courant",
+            "T = t sqrt(g/a)",
+            "Z = x/a",
+            series,
+        )?;
+    }
+    Ok(())
+}
+
+fn failed_mark(failure: &Option<String>) -> &'static str {
+    if failure.is_some() {
+        " (failed)"
+    } else {
+        ""
+    }
+}

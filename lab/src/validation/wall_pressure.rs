@@ -1,0 +1,386 @@
+//! Wall pressure of a dam break against Lobovsky et al. (2014), H = 300 mm
+//! (`lobovsky-2014-h300.toml`): the impact peak of each sensor against the per-run peak
+//! statistics of their Table 2, and sensor 2 (z = 15 mm) against the sample-wise 2.5 % /
+//! median / 97.5 % band of the repeated runs: arrival, peak, the quasi-hydrostatic level
+//! after the impact, and the fraction of the band's samples the signal lies inside.
+//!
+//! Times are raw: t = 0 is the start of the run, and in the experiment (believed to be) the
+//! start of the gate's motion, which takes about 0.07 s; the simulated gate vanishes at once,
+//! so the simulation may arrive early. The time shift that aligns the arrivals is shown beside
+//! the raw numbers, never instead of them.
+//!
+//! The simulated pressure is the probe's kernel average at the sensor centre on the wall face
+//! (`mps::probes`), averaged over 1 ms around each of the data's 1 kHz sample times.
+
+use serde::Serialize;
+
+use super::metrics::interpolate;
+use super::record::{at_fixed_courant, build, record, COURANT};
+use super::reference::table;
+use mps::error::Error;
+use mps::runner::End;
+use mps::scene::description::ProbeSpec;
+use mps::scene::{interior_points, SceneDescription};
+use mps::scheme::Preset;
+use mps::settings::Settings;
+
+const TOML: &str = include_str!("lobovsky-2014-h300.toml");
+
+/// The band of sensor 2 (1 kHz) and the per-run peak statistics of sensors 1-4.
+pub const BAND_FILE: &str = "lobovsky2014_H300_sensor2_percentiles_1kHz.csv";
+pub const PEAKS_FILE: &str = "lobovsky2014_H300_peak_statistics.csv";
+
+/// Column height H (m), and the rho and g the data's P* = p / (rho g H) used.
+pub const H: f64 = 0.3;
+pub const RHO: f64 = 997.0;
+pub const G: f64 = 9.81;
+
+/// `(name, height above the floor in mm)` of the sensors on the downstream wall.
+pub const SENSORS: [(&str, f64); 4] = [
+    ("sensor 1", 3.0),
+    ("sensor 2", 15.0),
+    ("sensor 3", 30.0),
+    ("sensor 4", 80.0),
+];
+
+/// The sensor compared with the band (index into [`SENSORS`]).
+const BAND_SENSOR: usize = 1;
+
+/// The impact peak is the largest P* before this t*.
+pub const IMPACT_UNTIL: f64 = 3.5;
+/// The quasi-hydrostatic level is the mean P* over this t* window.
+pub const PLATEAU: [f64; 2] = [3.5, 5.5];
+/// The band fraction counts the band's samples in this t* window (before it the sensor is
+/// dry in experiment and simulation alike, which would count as inside).
+pub const BAND_WINDOW: [f64; 2] = [1.5, 5.5];
+/// The arrival is the first time P* exceeds this.
+pub const ARRIVAL: f64 = 0.1;
+/// The simulated signal is averaged over this window around each sample time (s).
+pub const AVERAGE: f64 = 1e-3;
+
+/// Simulated time of every run: the end of the plateau window, t* = 5.5.
+pub fn end_time() -> f64 {
+    PLATEAU[1] * (H / G).sqrt() + 0.005
+}
+
+/// t* of t.
+pub fn t_star(t: f64) -> f64 {
+    t * (G / H).sqrt()
+}
+
+/// The wall-pressure scene as written (spacing 0.01).
+pub fn description() -> SceneDescription {
+    SceneDescription::from_toml(TOML).expect("the wall-pressure scene parses")
+}
+
+/// The sensor centres on the downstream wall face at spacing `l0`: the wall face l0/2 beyond
+/// the last interior lattice point, the floor face l0/2 above the tank's floor, the centre of
+/// the width the particles fill.
+pub fn sensor_probes(d: &SceneDescription, l0: f64) -> Vec<ProbeSpec> {
+    let (lo, hi) = (d.tank.min, d.tank.max);
+    let face = lo[0] + (interior_points(lo[0], hi[0], l0) + 0.5) * l0;
+    let centre = lo[2] + 0.5 * (interior_points(lo[2], hi[2], l0) + 1.0) * l0;
+    SENSORS
+        .iter()
+        .map(|&(name, z_mm)| ProbeSpec {
+            name: name.to_string(),
+            kind: "pressure".into(),
+            at: vec![face, lo[1] + 0.5 * l0 + 1e-3 * z_mm, centre],
+        })
+        .collect()
+}
+
+/// The scene at spacing `l0`, fixed Courant number, the sensors placed for that spacing.
+/// The tank's length is the column's plus the dry bed's 1.01 m, each rounded to whole
+/// spacings (so within l0/2 of the experiment's at any spacing; exact at l0 = 0.01).
+pub fn scene_at(l0: f64) -> SceneDescription {
+    let mut d = at_fixed_courant(&description(), l0, COURANT);
+    let column = d.fluid_boxes[0].max[0] - d.tank.min[0];
+    let bed = d.tank.max[0] - d.fluid_boxes[0].max[0];
+    d.tank.max[0] = d.tank.min[0] + ((column / l0).round() + (bed / l0).round()) * l0;
+    d.probes = sensor_probes(&d, l0);
+    d
+}
+
+/// The experiment, read from the data files.
+#[derive(Clone, Debug, Serialize)]
+pub struct Experiment {
+    /// `(t, P* 2.5 %, median, 97.5 %)` at 1 kHz.
+    #[serde(skip)]
+    pub band: Vec<(f64, [f64; 3])>,
+    /// Per-run peak P* of sensors 1-4: `[2.5 %, median, 97.5 %]` (Table 2).
+    pub peaks: Vec<[f64; 3]>,
+    /// When the median of sensor 2 first exceeds [`ARRIVAL`] (s).
+    pub arrival_time: f64,
+    /// The median curve's peak: P* and time (s).
+    pub median_peak: f64,
+    pub median_peak_time: f64,
+    /// Mean P* over [`PLATEAU`] of the 2.5 %, median and 97.5 % curves.
+    pub plateau: [f64; 3],
+}
+
+impl Experiment {
+    pub fn load() -> Result<Self, Error> {
+        let t = table(BAND_FILE)?;
+        let (time, lo, median, hi) = (
+            t.column("t_s")?,
+            t.column("Pstar_p2_5")?,
+            t.column("Pstar_median")?,
+            t.column("Pstar_p97_5")?,
+        );
+        let band: Vec<(f64, [f64; 3])> = (0..time.len())
+            .map(|k| (time[k], [lo[k], median[k], hi[k]]))
+            .collect();
+        let p = table(PEAKS_FILE)?;
+        let (plo, pmed, phi) = (
+            p.column("peak_p2_5_Pstar")?,
+            p.column("peak_median_Pstar")?,
+            p.column("peak_p97_5_Pstar")?,
+        );
+        if pmed.len() != SENSORS.len() {
+            return Err(Error::Data(format!(
+                "{PEAKS_FILE}: {} sensors, expected {}",
+                pmed.len(),
+                SENSORS.len()
+            )));
+        }
+        let peaks = (0..pmed.len()).map(|k| [plo[k], pmed[k], phi[k]]).collect();
+        let medians: Vec<(f64, f64)> = band.iter().map(|&(t, b)| (t, b[1])).collect();
+        let arrival_time = arrival(&medians).unwrap_or(f64::NAN);
+        let (median_peak_time, median_peak) = peak(&medians).unwrap_or((f64::NAN, f64::NAN));
+        let plateau = std::array::from_fn(|i| {
+            let curve: Vec<(f64, f64)> = band.iter().map(|&(t, b)| (t, b[i])).collect();
+            plateau_mean(&curve)
+        });
+        Ok(Experiment {
+            band,
+            peaks,
+            arrival_time,
+            median_peak,
+            median_peak_time,
+            plateau,
+        })
+    }
+}
+
+/// The first time of `signal` (`(t, P*)`) above [`ARRIVAL`].
+pub fn arrival(signal: &[(f64, f64)]) -> Option<f64> {
+    signal.iter().find(|p| p.1 > ARRIVAL).map(|p| p.0)
+}
+
+/// The largest P* of `signal` before t* = [`IMPACT_UNTIL`]: `(t, P*)`.
+pub fn peak(signal: &[(f64, f64)]) -> Option<(f64, f64)> {
+    signal
+        .iter()
+        .filter(|p| t_star(p.0) <= IMPACT_UNTIL)
+        .copied()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Mean P* of `signal` over the samples with t* in [`PLATEAU`] (NaN without any).
+pub fn plateau_mean(signal: &[(f64, f64)]) -> f64 {
+    let (sum, n) = signal
+        .iter()
+        .filter(|p| (PLATEAU[0]..=PLATEAU[1]).contains(&t_star(p.0)))
+        .fold((0.0, 0usize), |(s, n), p| (s + p.1, n + 1));
+    if n > 0 {
+        sum / n as f64
+    } else {
+        f64::NAN
+    }
+}
+
+/// The mean of the piecewise-linear `signal` over `[t - AVERAGE/2, t + AVERAGE/2]` (eleven
+/// samples), or `None` where the window leaves the signal.
+pub fn averaged(signal: &[(f64, f64)], t: f64) -> Option<f64> {
+    let samples = 11;
+    let mut sum = 0.0;
+    for k in 0..samples {
+        let s = t - 0.5 * AVERAGE + AVERAGE * k as f64 / (samples - 1) as f64;
+        sum += interpolate(signal, s.max(0.0))?;
+    }
+    Some(sum / samples as f64)
+}
+
+/// `signal` at the sample times `times` (averaged), as far as it reaches.
+pub fn resample(signal: &[(f64, f64)], times: impl Iterator<Item = f64>) -> Vec<(f64, f64)> {
+    times
+        .map_while(|t| averaged(signal, t).map(|v| (t, v)))
+        .collect()
+}
+
+/// The fraction of the band's samples with t* in [`BAND_WINDOW`] at which `signal`, read at
+/// `t - shift`, lies inside the 2.5-97.5 % band; NaN if the signal covers none of them, and
+/// only samples the signal covers count.
+pub fn inside_fraction(signal: &[(f64, f64)], band: &[(f64, [f64; 3])], shift: f64) -> f64 {
+    let (inside, n) = band
+        .iter()
+        .filter(|(t, _)| (BAND_WINDOW[0]..=BAND_WINDOW[1]).contains(&t_star(*t)))
+        .filter_map(|&(t, b)| averaged(signal, t - shift).map(|v| (v, b)))
+        .fold((0usize, 0usize), |(i, n), (v, b)| {
+            (i + usize::from(v >= b[0] && v <= b[2]), n + 1)
+        });
+    if n > 0 {
+        inside as f64 / n as f64
+    } else {
+        f64::NAN
+    }
+}
+
+/// One sensor's impact peak against Table 2.
+#[derive(Clone, Debug, Serialize)]
+pub struct SensorPeak {
+    pub sensor: &'static str,
+    pub z_mm: f64,
+    /// The simulated peak P* and its raw time (s).
+    pub peak: f64,
+    pub peak_time: f64,
+    /// Table 2: `[2.5 %, median, 97.5 %]` of the per-run peaks (P*).
+    pub experiment: [f64; 3],
+    /// Simulated over median peak.
+    pub ratio: f64,
+    pub inside: bool,
+}
+
+/// Sensor 2 against the band.
+#[derive(Clone, Debug, Serialize)]
+pub struct BandComparison {
+    /// Raw arrival time (first P* > 0.1) and the experiment's (median curve), s.
+    pub arrival_time: f64,
+    pub experiment_arrival_time: f64,
+    /// The shift that aligns the arrivals: the experiment's arrival minus the simulation's (s).
+    pub shift: f64,
+    /// Raw time of the simulated peak and of the median curve's peak (s).
+    pub peak_time: f64,
+    pub experiment_peak_time: f64,
+    /// Mean P* over the plateau window, simulated and the experiment's `[2.5 %, median,
+    /// 97.5 %]` curves.
+    pub plateau: f64,
+    pub experiment_plateau: [f64; 3],
+    pub plateau_inside: bool,
+    /// Fraction of the band's samples in the window that the signal lies inside: raw, and
+    /// with the arrival aligned.
+    pub inside_fraction: f64,
+    pub inside_fraction_shifted: f64,
+}
+
+/// One scheme at one resolution.
+#[derive(Clone, Debug, Serialize)]
+pub struct WallPressureRun {
+    pub scheme: &'static str,
+    pub l0: f64,
+    pub particles: usize,
+    pub fluid_particles: usize,
+    pub steps: usize,
+    pub wall_seconds: f64,
+    pub end_time: f64,
+    pub reached_time: f64,
+    pub failure: Option<String>,
+    pub ghosts: usize,
+    /// Where the probes sat: `[x, y, z]` per sensor.
+    pub probes: Vec<Vec<f64>>,
+    pub peaks: Vec<SensorPeak>,
+    pub band: BandComparison,
+    /// `(t*, P*)` of sensor 2 at the band's sample times.
+    #[serde(skip)]
+    pub signal: Vec<(f64, f64)>,
+}
+
+/// Runs the wall-pressure case under `scheme` at spacing `l0` and compares it with
+/// `experiment`.
+pub fn run_wall_pressure(
+    scheme: Preset,
+    l0: f64,
+    experiment: &Experiment,
+    settings: Settings,
+) -> Result<WallPressureRun, Error> {
+    let d = scene_at(l0);
+    let probes: Vec<Vec<f64>> = d.probes.iter().map(|p| p.at.clone()).collect();
+    let end = end_time();
+    let run = record(build(&d, scheme)?, settings, End::Time(end))?;
+    let scale = 1.0 / (RHO * G * H);
+    // (t, P*) of every sensor from t = 0, dry before the first step.
+    let signals: Vec<Vec<(f64, f64)>> = (0..SENSORS.len())
+        .map(|k| {
+            std::iter::once((0.0, 0.0))
+                .chain(run.probes.iter().map(|(t, v)| (*t, v[k] * scale)))
+                .collect()
+        })
+        .collect();
+    let kilohertz = |signal: &[(f64, f64)]| {
+        resample(
+            signal,
+            (0..).map(|k| k as f64 * 1e-3).take_while(|&t| t <= end),
+        )
+    };
+    let mut peaks: Vec<SensorPeak> = SENSORS
+        .iter()
+        .enumerate()
+        .map(|(k, &(sensor, z_mm))| {
+            let (peak_time, peak) = peak(&kilohertz(&signals[k])).unwrap_or((f64::NAN, f64::NAN));
+            let e = experiment.peaks[k];
+            SensorPeak {
+                sensor,
+                z_mm,
+                peak,
+                peak_time,
+                experiment: e,
+                ratio: peak / e[1],
+                inside: peak >= e[0] && peak <= e[2],
+            }
+        })
+        .collect();
+    let failed = run.failure.is_some();
+    let sensor = &signals[BAND_SENSOR];
+    let sampled = resample(sensor, experiment.band.iter().map(|b| b.0));
+    let arrival_time = arrival(&sampled).unwrap_or(f64::NAN);
+    let shift = experiment.arrival_time - arrival_time;
+    let plateau = plateau_mean(&sampled);
+    let e = experiment.plateau;
+    let mut band = BandComparison {
+        arrival_time,
+        experiment_arrival_time: experiment.arrival_time,
+        shift,
+        peak_time: peak(&sampled).map_or(f64::NAN, |p| p.0),
+        experiment_peak_time: experiment.median_peak_time,
+        plateau,
+        experiment_plateau: e,
+        plateau_inside: plateau >= e[0] && plateau <= e[2],
+        inside_fraction: inside_fraction(sensor, &experiment.band, 0.0),
+        inside_fraction_shifted: if shift.is_finite() {
+            inside_fraction(sensor, &experiment.band, shift)
+        } else {
+            f64::NAN
+        },
+    };
+    if failed {
+        // A diverged signal has no meaning: every number of a failed run is NaN (null).
+        for p in &mut peaks {
+            (p.peak, p.peak_time, p.ratio, p.inside) = (f64::NAN, f64::NAN, f64::NAN, false);
+        }
+        band.arrival_time = f64::NAN;
+        band.shift = f64::NAN;
+        band.peak_time = f64::NAN;
+        band.plateau = f64::NAN;
+        band.plateau_inside = false;
+        band.inside_fraction = f64::NAN;
+        band.inside_fraction_shifted = f64::NAN;
+    }
+    let s = &run.summary;
+    Ok(WallPressureRun {
+        scheme: scheme.name(),
+        l0,
+        particles: s.particles,
+        fluid_particles: s.fluid_particles,
+        steps: s.steps,
+        wall_seconds: s.wall_seconds,
+        end_time: end,
+        reached_time: run.time(),
+        failure: run.failure.clone(),
+        ghosts: s.ghosts,
+        probes,
+        peaks,
+        band,
+        signal: sampled.iter().map(|&(t, p)| (t_star(t), p)).collect(),
+    })
+}
