@@ -58,7 +58,7 @@ fn the_file_reproduces_the_builtin_run_bit_for_bit() {
     for _ in 0..5 {
         let (ra, rb) = (a.step().unwrap(), b.step().unwrap());
         assert_eq!(ra.diagnostics, rb.diagnostics);
-        assert_eq!(ra.cg_iterations, rb.cg_iterations);
+        assert_eq!(ra.pressure.cg_iterations, rb.pressure.cg_iterations);
     }
     assert_eq!(a.particles(), b.particles());
 }

@@ -41,7 +41,7 @@ fn first_steps(
             let d = r.diagnostics;
             Step {
                 step: r.step,
-                cg_iterations: r.cg_iterations,
+                cg_iterations: r.pressure.cg_iterations,
                 max_pressure: d.max_pressure.round() as i64,
                 max_speed: format!("{:.4}", d.max_speed),
                 front_x: format!("{:.4}", d.front_x),

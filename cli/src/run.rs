@@ -318,7 +318,7 @@ fn drive(record: &RunRecord, mut runner: Runner) -> Result<(), Error> {
                 progress.set_position(report.step as u64);
                 progress.set_message(format!(
                     "t = {:.3} s, CG {} its, {} unknowns",
-                    report.time, report.cg_iterations, report.unknowns
+                    report.time, report.pressure.cg_iterations, report.pressure.unknowns
                 ));
             }
             Event::Warning(warning) if root => progress.suspend(|| eprintln!("{warning}")),

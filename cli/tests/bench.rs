@@ -21,8 +21,8 @@ fn all_pairs_and_cell_grid_searches_give_the_same_run() {
     );
     for _ in 0..15 {
         let (a, b) = (grid.step().unwrap(), pairs.step().unwrap());
-        assert_eq!(a.cg_iterations, b.cg_iterations);
-        assert_eq!(a.unknowns, b.unknowns);
+        assert_eq!(a.pressure.cg_iterations, b.pressure.cg_iterations);
+        assert_eq!(a.pressure.unknowns, b.pressure.unknowns);
         let (da, db) = (a.diagnostics, b.diagnostics);
         for (x, y) in [
             (da.max_pressure, db.max_pressure),

@@ -38,10 +38,10 @@ impl Totals {
         self.steps += 1;
         self.times.add(&report.times);
         self.wall_seconds += wall;
-        self.cg_total += report.cg_iterations;
-        self.preconditioner_setup += report.preconditioner_setup;
-        self.cg_max = self.cg_max.max(report.cg_iterations);
-        self.isolated_max = self.isolated_max.max(report.isolated);
+        self.cg_total += report.pressure.cg_iterations;
+        self.preconditioner_setup += report.pressure.preconditioner_setup;
+        self.cg_max = self.cg_max.max(report.pressure.cg_iterations);
+        self.isolated_max = self.isolated_max.max(report.pressure.isolated);
         self.max_speed = self.max_speed.max(report.diagnostics.max_speed);
         self.courant_max = self.courant_max.max(courant);
         self.courant_violations += usize::from(limit.is_some_and(|c| courant > c));

@@ -1,35 +1,37 @@
 //! One MPS time step as a short sequence of named stages over a particle set, generic over
 //! the working precision `R` only: the format-dependent assembly and solve sit behind
-//! [`PressureSolver`], chosen at run time.
+//! [`PressureSolver`], chosen at run time. `pressure.rs` holds the pressure stage (number
+//! density, system, source, solve, store); `halo.rs` every exchange with other ranks, each a
+//! call that does nothing in one process.
 
-use mps_kernels::{Real, SolverKind, WholeSystem};
+mod halo;
+mod pressure;
+
+pub use pressure::PressureReport;
+
+use mps_kernels::Real;
 use serde::{Deserialize, Serialize};
 
-use crate::decomposition::{
-    transport, Decomposition, DecompositionState, RowDistribution, Transport,
-};
+use crate::decomposition::{transport, DecompositionState, Transport};
 use crate::error::{Cause, SimulationError};
 use crate::neighbours::SearchMethod;
 use crate::particle_set::ParticleSet;
 use crate::particles::{ParticleType, Particles};
 use crate::scene::{Aabb, LatticeConstants, Parameters, Scene};
-use crate::scheme::{Gradient, Regularisation, Scheme, Source, Walls};
+use crate::scheme::{Gradient, Regularisation, Scheme, Source};
 use crate::stages::aggregates::GeometricAggregates;
 use crate::stages::corrective::Corrections;
 use crate::stages::diagnostics::{diagnostics, Diagnostics};
 use crate::stages::pairs::Pairs;
 use crate::stages::pressure_gradient::carries_pressure;
-use crate::stages::pressure_solve::{
-    initial_guess, store_pressure, MatrixSize, PressureSolver, Solved,
-};
+use crate::stages::pressure_solve::PressureSolver;
 use crate::stages::pressure_system::LaplacianRows;
-use crate::stages::source::{density_rates, source};
 use crate::stages::{
-    boundary, collision, gravity_viscosity, movement, norm2, number_density, pressure_gradient,
-    shifting, wall_pressure, Coefficients,
+    boundary, collision, gravity_viscosity, movement, norm2, pressure_gradient, shifting,
+    Coefficients,
 };
 use crate::timers::{Phase, PhaseTimes};
-use rayon::prelude::*;
+use halo::Halo;
 
 /// What one step did.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -38,23 +40,11 @@ pub struct StepReport {
     pub time: f64,
     /// The step size this step used (s).
     pub dt: f64,
-    pub cg_iterations: usize,
-    pub residual: f64,
-    /// Seconds of the preconditioner's setup, part of the solve phase.
-    pub preconditioner_setup: f64,
-    pub unknowns: usize,
-    /// Fluid particles (those that left the domain not counted).
-    pub fluid: usize,
-    /// Neighbour pairs within the Laplacian radius, over every particle with neighbours.
-    pub pairs: usize,
-    /// Fluid and wall particles on the free surface (p = 0).
-    pub surface: usize,
-    /// Unknowns with no path to the free surface (diagonal doubled).
-    pub isolated: usize,
+    /// The pressure stage's figures (flattened: the same keys as before it had a type).
+    #[serde(flatten)]
+    pub pressure: PressureReport,
     /// Particles that left the domain in this step.
     pub ghosts: usize,
-    pub matrix_nnz: usize,
-    pub matrix_bytes: usize,
     pub diagnostics: Diagnostics,
     pub times: PhaseTimes,
 }
@@ -123,20 +113,6 @@ struct Workspace<R> {
     /// Per particle, for the wall-pressure extrapolation.
     scratch: Vec<R>,
     shifts: Vec<[R; 3]>,
-}
-
-/// What the pressure stage hands on to the report.
-struct PressureOutcome {
-    setup: f64,
-    fluid: usize,
-    pairs: usize,
-    iterations: usize,
-    residual: f64,
-    unknowns: usize,
-    surface: usize,
-    isolated: usize,
-    nnz: usize,
-    bytes: usize,
 }
 
 impl<R: Real> Simulation<R> {
@@ -287,17 +263,8 @@ impl<R: Real> Simulation<R> {
             step: self.step,
             time: self.time,
             dt: self.parameters.dt,
-            cg_iterations: pressure.iterations,
-            preconditioner_setup: pressure.setup,
-            residual: pressure.residual,
-            unknowns: pressure.unknowns,
-            fluid: pressure.fluid,
-            pairs: pressure.pairs,
-            surface: pressure.surface,
-            isolated: pressure.isolated,
+            pressure,
             ghosts: progress.ghosts,
-            matrix_nnz: pressure.nnz,
-            matrix_bytes: pressure.bytes,
             diagnostics,
             times: progress.times,
         })
@@ -350,169 +317,6 @@ impl<R: Real> Simulation<R> {
         self.check_finite(progress, "collision")
     }
 
-    /// Step 5: number density, the pressure system and its solve.
-    fn pressure(
-        &mut self,
-        progress: &mut StepProgress,
-    ) -> Result<PressureOutcome, SimulationError> {
-        let c = self.coefficients;
-        let scheme = self.scheme;
-        self.refresh(progress, self.parameters.laplacian_radius());
-        let (set, work) = (&mut self.set, &mut self.work);
-        progress.times.measure(Phase::Neighbours, || {
-            work.pairs.rebuild(&set.particles, &set.neighbourhood, &c)
-        });
-        progress.times.measure(Phase::Other, || {
-            number_density::number_density(&mut set.particles, &work.pairs)
-        });
-        if let Some(d) = &set.decomposition {
-            progress
-                .times
-                .measure(Phase::Exchange, || d.refresh_particles(&mut set.particles));
-        }
-        let solver = &mut self.pressure_solver;
-        let (isolated, size) = progress.times.measure(Phase::Assembly, || {
-            let particles = &set.particles;
-            boundary::mark_surface(
-                particles,
-                &work.pairs,
-                &c,
-                &scheme,
-                &mut work.unknowns,
-                &mut work.dirichlet,
-            );
-            let copies = set.decomposition.as_ref().map_or(&[][..], |d| d.copies());
-            if let Some(d) = &set.decomposition {
-                share_surface(d, &particles.id, &mut work.unknowns, &mut work.dirichlet);
-            }
-            boundary::number_unknowns(particles, &work.pairs, &scheme, &mut work.unknowns, copies);
-            let rows = &mut work.laplacian;
-            rows.rebuild(
-                particles,
-                &work.pairs,
-                &work.unknowns,
-                &work.dirichlet,
-                &c,
-                &scheme,
-            );
-            if let Some(d) = &set.decomposition {
-                let (ids, row_of) = (&particles.id, &work.unknowns.row_of);
-                rows.reach_across(|reached| share_reach(d, ids, row_of, reached));
-                let mut diagonal: Vec<R> = (0..rows.len()).map(|r| rows.diagonal(r)).collect();
-                d.refresh_rows(ids, row_of, &mut diagonal, |local, owner| *local = owner);
-                rows.adopt_diagonals(work.unknowns.owned_rows..rows.len(), &diagonal);
-            }
-            let size = solver.assemble(rows);
-            if scheme.source == Source::ErrorCompensating {
-                density_rates(particles, &work.pairs, &c, &scheme, &mut work.rates);
-            }
-            source(
-                particles,
-                &work.pairs,
-                &work.unknowns,
-                rows,
-                &c,
-                &scheme,
-                &work.rates,
-                &mut work.b,
-            );
-            let owned = &rows.isolated()[..work.unknowns.owned_rows];
-            (owned.iter().filter(|&&x| x).count(), size)
-        });
-        let size = size.map_err(|e| progress.fail("pressure matrix assembly", Cause::Assembly(e)));
-        let size = agree(
-            set.decomposition.as_ref(),
-            "pressure matrix assembly",
-            progress.step,
-            size,
-        )?;
-        let floor = <R as Real>::from_f64(
-            scheme
-                .negative_pressure
-                .floor(self.parameters.layer_pressure()),
-        );
-        let (domain, l0) = (self.domain, self.parameters.l0);
-        let solved = progress
-            .times
-            .measure(Phase::Solve, || {
-                initial_guess(&set.particles, &work.unknowns, &mut work.guess);
-                let aggregates: &[u32] = if solver.solver() == SolverKind::Mgcg {
-                    work.aggregates
-                        .rebuild(&set.particles, &work.unknowns, &domain, l0)
-                } else {
-                    &[]
-                };
-                let solved = match &set.decomposition {
-                    None => solver.solve(&work.b, &mut work.guess, aggregates, &WholeSystem)?,
-                    Some(d) => {
-                        let rows = RowDistribution {
-                            decomposition: d,
-                            ids: &set.particles.id,
-                            row_of: &work.unknowns.row_of,
-                            owned_rows: work.unknowns.owned_rows,
-                            interior_rows: work.unknowns.interior_rows,
-                        };
-                        solver.solve(&work.b, &mut work.guess, aggregates, &rows)?
-                    }
-                };
-                store_pressure(
-                    &mut set.particles,
-                    &work.unknowns,
-                    &work.dirichlet,
-                    &work.guess,
-                    floor,
-                );
-                Ok(solved)
-            })
-            .map_err(|e| progress.fail("pressure solve", Cause::Solve(e)));
-        let solved = agree(
-            set.decomposition.as_ref(),
-            "pressure solve",
-            progress.step,
-            solved,
-        )?;
-        progress.times.measure(Phase::Other, || {
-            if scheme.walls == Walls::Hydrostatic {
-                wall_pressure::extrapolate_wall_pressure(
-                    &mut set.particles,
-                    &work.pairs,
-                    &c,
-                    floor,
-                    &mut work.scratch,
-                );
-            }
-            if scheme.source == Source::ErrorCompensating {
-                let p = &mut set.particles;
-                for ((h, &n), &rate) in p.history.iter_mut().zip(&p.number_density).zip(&work.rates)
-                {
-                    *h = [n, rate];
-                }
-            }
-        });
-        self.sync_copies(progress);
-        if let Some(d) = &self.set.decomposition {
-            return Ok(self.distributed_outcome(d, &solved, isolated, size));
-        }
-        let (set, work) = (&self.set, &self.work);
-        let particles = &set.particles;
-        Ok(PressureOutcome {
-            fluid: particles
-                .kind
-                .par_iter()
-                .filter(|&&k| k == ParticleType::Fluid)
-                .count(),
-            pairs: work.pairs.laplacian_pairs(),
-            setup: solved.setup_seconds,
-            iterations: solved.stats.iterations,
-            residual: solved.stats.relative_residual,
-            unknowns: work.unknowns.rows(),
-            surface: work.unknowns.surface_count,
-            isolated,
-            nnz: size.nnz,
-            bytes: size.bytes,
-        })
-    }
-
     /// Steps 6-7: pressure gradient, correction, and the optional shifting.
     fn correct(&mut self, progress: &mut StepProgress) -> Result<(), SimulationError> {
         let c = self.coefficients;
@@ -535,11 +339,10 @@ impl<R: Real> Simulation<R> {
                 );
             }
         });
-        if let Some(d) = set.decomposition.as_ref().filter(|_| cmps) {
+        if cmps {
             // A copy at the halo's edge misses some of its neighbours: its owner's minimum.
-            progress.times.measure(Phase::Exchange, || {
-                d.refresh(&set.particles.id, &mut work.minimum)
-            });
+            let halo = Halo::new(set.decomposition.as_ref());
+            halo.refresh(&set.particles.id, &mut work.minimum, &mut progress.times);
         }
         progress.times.measure(Phase::Other, || {
             pressure_gradient::pressure_gradient(
@@ -605,129 +408,13 @@ impl<R: Real> Simulation<R> {
         phase: &'static str,
     ) -> Result<(), SimulationError> {
         let local = progress.check_finite(phase, &self.set.particles);
-        agree(self.set.decomposition.as_ref(), phase, progress.step, local)
+        Halo::new(self.set.decomposition.as_ref()).agree(phase, progress.step, local)
     }
 
     /// Overwrites the copies with their owners' particles (nothing in one process).
     fn sync_copies(&mut self, progress: &mut StepProgress) {
         let set = &mut self.set;
-        if let Some(d) = &set.decomposition {
-            progress
-                .times
-                .measure(Phase::Exchange, || d.refresh_particles(&mut set.particles));
-        }
-    }
-
-    /// The pressure stage's figures summed over the ranks, each rank counting its own
-    /// particles and rows.
-    fn distributed_outcome(
-        &self,
-        d: &Decomposition,
-        solved: &Solved,
-        isolated: usize,
-        size: MatrixSize,
-    ) -> PressureOutcome {
-        let (set, work) = (&self.set, &self.work);
-        let copies = d.copies();
-        let own = |i: usize| !copies[i];
-        let p = &set.particles;
-        let owned_rows = work.unknowns.owned_rows;
-        let mut figures = [
-            (0..p.len())
-                .filter(|&i| own(i) && p.kind[i] == ParticleType::Fluid)
-                .count() as f64,
-            (0..p.len())
-                .filter(|&i| own(i) && set.neighbourhood.has_row(i))
-                .map(|i| work.pairs.laplacian(i).len())
-                .sum::<usize>() as f64,
-            owned_rows as f64,
-            (0..p.len())
-                .filter(|&i| own(i) && work.unknowns.surface[i])
-                .count() as f64,
-            isolated as f64,
-            (0..owned_rows)
-                .map(|r| 1 + work.laplacian.row(r).len())
-                .sum::<usize>() as f64,
-            size.bytes as f64,
-        ];
-        d.transport().sum(&mut figures);
-        let [fluid, pairs, unknowns, surface, isolated, nnz, bytes] = figures.map(|x| x as usize);
-        PressureOutcome {
-            setup: solved.setup_seconds,
-            fluid,
-            pairs,
-            iterations: solved.stats.iterations,
-            residual: solved.stats.relative_residual,
-            unknowns,
-            surface,
-            isolated,
-            nnz,
-            bytes,
-        }
-    }
-}
-
-/// Gives every copy its owner's surface flag and surface pressure, which depend on
-/// neighbours a copy at the halo's edge lacks.
-fn share_surface<R: Real>(
-    d: &Decomposition,
-    ids: &[u32],
-    unknowns: &mut boundary::Unknowns,
-    dirichlet: &mut [R],
-) {
-    let surface = &mut unknowns.surface;
-    let flag = |s: bool| if s { R::one() } else { R::zero() };
-    let incoming = d.send_values(ids, |i| Some([flag(surface[i]), dirichlet[i]]));
-    d.receive_values(&incoming, |k, [on, value]: [R; 2]| {
-        surface[k] = on != R::zero();
-        dirichlet[k] = value;
-    });
-}
-
-/// One round of [`LaplacianRows::reach_across`]: the owners' reached flags merged into the
-/// copies' rows; whether any rank reached a new row.
-fn share_reach(d: &Decomposition, ids: &[u32], row_of: &[u32], reached: &mut [bool]) -> bool {
-    let mut flags: Vec<u8> = reached.iter().map(|&r| u8::from(r)).collect();
-    d.refresh_rows(ids, row_of, &mut flags, |local, owner| *local |= owner);
-    let mut changed = false;
-    for (r, &f) in reached.iter_mut().zip(&flags) {
-        if f != 0 && !*r {
-            *r = true;
-            changed = true;
-        }
-    }
-    transport::any(d.transport(), changed)
-}
-
-/// `local` on this rank, agreed among the ranks: if any rank failed, every rank fails
-/// here (the first failing rank named on the others), so none waits for a rank that
-/// has stopped. One process: `local` itself.
-fn agree<T>(
-    decomposition: Option<&Decomposition>,
-    phase: &'static str,
-    step: usize,
-    local: Result<T, SimulationError>,
-) -> Result<T, SimulationError> {
-    let Some(d) = decomposition else {
-        return local;
-    };
-    let t = d.transport();
-    // The lowest failing rank, as the largest of `size - rank`.
-    let mine = if local.is_err() {
-        (d.size() - d.rank()) as f64
-    } else {
-        0.0
-    };
-    let failed = t.max(mine);
-    match local {
-        Err(e) => Err(e),
-        Ok(_) if failed > 0.0 => Err(SimulationError {
-            step,
-            phase,
-            cause: Cause::OtherRank {
-                rank: Some(d.size() - failed as usize),
-            },
-        }),
-        ok => ok,
+        Halo::new(set.decomposition.as_ref())
+            .refresh_particles(&mut set.particles, &mut progress.times);
     }
 }

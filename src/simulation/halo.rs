@@ -1,0 +1,147 @@
+//! A step's exchanges with the other ranks, each a call that does nothing in one process (as
+//! `mps_kernels::WholeSystem` is the solver's one-process row distribution), so that every
+//! stage reads the same in one process and over MPI ranks.
+
+use bytemuck::Pod;
+use mps_kernels::{Distribution, Real, WholeSystem};
+
+use crate::decomposition::{transport, Decomposition, RowDistribution};
+use crate::error::{Cause, SimulationError};
+use crate::particles::Particles;
+use crate::stages::boundary::Unknowns;
+use crate::stages::pressure_system::LaplacianRows;
+use crate::timers::{Phase, PhaseTimes};
+
+/// This rank's halo: the particles it holds as copies of other ranks' (none in one process).
+#[derive(Clone, Copy)]
+pub(super) struct Halo<'a>(Option<&'a Decomposition>);
+
+impl<'a> Halo<'a> {
+    pub fn new(decomposition: Option<&'a Decomposition>) -> Self {
+        Halo(decomposition)
+    }
+
+    /// Per particle, whether it is a copy of another rank's (empty in one process).
+    pub fn copies(&self) -> &'a [bool] {
+        self.0.map_or(&[], |d| d.copies())
+    }
+
+    /// Overwrites the copies with their owners' particles, timed as exchange.
+    pub fn refresh_particles<R: Real>(&self, particles: &mut Particles<R>, times: &mut PhaseTimes) {
+        if let Some(d) = self.0 {
+            times.measure(Phase::Exchange, || d.refresh_particles(particles));
+        }
+    }
+
+    /// Overwrites each copy's value with its owner's, timed as exchange.
+    pub fn refresh<T: Pod>(&self, ids: &[u32], values: &mut [T], times: &mut PhaseTimes) {
+        if let Some(d) = self.0 {
+            times.measure(Phase::Exchange, || d.refresh(ids, values));
+        }
+    }
+
+    /// Gives every copy its owner's surface flag and surface pressure, which depend on
+    /// neighbours a copy at the halo's edge lacks.
+    pub fn share_surface<R: Real>(
+        &self,
+        ids: &[u32],
+        unknowns: &mut Unknowns,
+        dirichlet: &mut [R],
+    ) {
+        let Some(d) = self.0 else {
+            return;
+        };
+        let surface = &mut unknowns.surface;
+        let flag = |s: bool| if s { R::one() } else { R::zero() };
+        let incoming = d.send_values(ids, |i| Some([flag(surface[i]), dirichlet[i]]));
+        d.receive_values(&incoming, |k, [on, value]: [R; 2]| {
+            surface[k] = on != R::zero();
+            dirichlet[k] = value;
+        });
+    }
+
+    /// Completes the copies' rows with what only their owners see: whether a row reaches the
+    /// free surface through other ranks' rows, and the owner's diagonal.
+    pub fn share_rows<R: Real>(
+        &self,
+        ids: &[u32],
+        unknowns: &Unknowns,
+        rows: &mut LaplacianRows<R>,
+    ) {
+        let Some(d) = self.0 else {
+            return;
+        };
+        let row_of = &unknowns.row_of;
+        rows.reach_across(|reached| share_reach(d, ids, row_of, reached));
+        let mut diagonal: Vec<R> = (0..rows.len()).map(|r| rows.diagonal(r)).collect();
+        d.refresh_rows(ids, row_of, &mut diagonal, |local, owner| *local = owner);
+        rows.adopt_diagonals(unknowns.owned_rows..rows.len(), &diagonal);
+    }
+
+    /// Runs `solve` with the solver's view of how the rows lie over the ranks.
+    pub fn with_rows<T>(
+        &self,
+        ids: &[u32],
+        unknowns: &Unknowns,
+        solve: impl FnOnce(&dyn Distribution) -> T,
+    ) -> T {
+        match self.0 {
+            None => solve(&WholeSystem),
+            Some(d) => solve(&RowDistribution {
+                decomposition: d,
+                ids,
+                row_of: &unknowns.row_of,
+                owned_rows: unknowns.owned_rows,
+                interior_rows: unknowns.interior_rows,
+            }),
+        }
+    }
+
+    /// `local` on this rank, agreed among the ranks: if any rank failed, every rank fails
+    /// here (the first failing rank named on the others), so none waits for a rank that
+    /// has stopped. One process: `local` itself.
+    pub fn agree<T>(
+        &self,
+        phase: &'static str,
+        step: usize,
+        local: Result<T, SimulationError>,
+    ) -> Result<T, SimulationError> {
+        let Some(d) = self.0 else {
+            return local;
+        };
+        let t = d.transport();
+        // The lowest failing rank, as the largest of `size - rank`.
+        let mine = if local.is_err() {
+            (d.size() - d.rank()) as f64
+        } else {
+            0.0
+        };
+        let failed = t.max(mine);
+        match local {
+            Err(e) => Err(e),
+            Ok(_) if failed > 0.0 => Err(SimulationError {
+                step,
+                phase,
+                cause: Cause::OtherRank {
+                    rank: Some(d.size() - failed as usize),
+                },
+            }),
+            ok => ok,
+        }
+    }
+}
+
+/// One round of [`LaplacianRows::reach_across`]: the owners' reached flags merged into the
+/// copies' rows; whether any rank reached a new row.
+fn share_reach(d: &Decomposition, ids: &[u32], row_of: &[u32], reached: &mut [bool]) -> bool {
+    let mut flags: Vec<u8> = reached.iter().map(|&r| u8::from(r)).collect();
+    d.refresh_rows(ids, row_of, &mut flags, |local, owner| *local |= owner);
+    let mut changed = false;
+    for (r, &f) in reached.iter_mut().zip(&flags) {
+        if f != 0 && !*r {
+            *r = true;
+            changed = true;
+        }
+    }
+    transport::any(d.transport(), changed)
+}
