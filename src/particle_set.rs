@@ -9,8 +9,8 @@ use crate::scene::Scene;
 use crate::scheme::Walls;
 
 /// The default spare radius of the neighbour list beyond the Laplacian radius, in l0: the
-/// list lasts until some particle has moved half of it (docs/results/lean-step.md measures
-/// the trade between rebuilds and longer rows).
+/// list lasts until some particle has moved half of it, so a larger skin trades rebuilds for
+/// longer rows.
 pub const DEFAULT_SKIN: f64 = 0.5;
 
 pub struct ParticleSet<R> {

@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::SetupAndSolve;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -70,7 +72,7 @@ fn solve_all(workspace: &mut SolverWorkspace<f64>, p: &mut Problem) {
     for (kind, setup) in setups {
         p.x.fill(0.0);
         workspace
-            .solve_with(kind, setup, backend, &p.a, &p.b, &mut p.x, &options)
+            .setup_and_solve(kind, setup, backend, &p.a, &p.b, &mut p.x, &options)
             .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
     }
 }

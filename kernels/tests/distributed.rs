@@ -11,7 +11,7 @@ use mps_kernels::formats::{Format, SparseMatrix};
 use mps_kernels::synthetic::{block_aggregates, SyntheticMatrix as TestMatrix};
 use mps_kernels::{
     Backend, BuildOptions, Distribution, MultigridOptions, Setup, SetupError, SolveError,
-    SolveOptions, SolverKind, SolverWorkspace,
+    SolveOptions, SolverKind, SolverWorkspace, WholeSystem,
 };
 
 type Matrix = <Sell as Format>::Matrix<f64>;
@@ -182,9 +182,10 @@ fn one_process(m: &TestMatrix, aggregates: &[u32], b: &[f64]) -> Solution {
     let mut x = vec![0.0; m.rows()];
     let mut workspace = SolverWorkspace::<f64, f32>::new(MultigridOptions::default());
     let setup = Setup::Aggregates(aggregates);
-    let backend = Backend::detect();
+    let (kind, backend) = (SolverKind::Mgcg, Backend::detect());
+    workspace.prepare(kind, setup, &a, &WholeSystem).unwrap();
     let stats = workspace
-        .solve_with(SolverKind::Mgcg, setup, backend, &a, b, &mut x, &options())
+        .solve(kind, backend, &a, b, &mut x, &WholeSystem, &options())
         .unwrap();
     Solution {
         x,
@@ -233,13 +234,8 @@ fn solve_on_threads(
                     let mut workspace =
                         SolverWorkspace::<f64, f32>::new(MultigridOptions::default());
                     let (kind, backend) = (SolverKind::Mgcg, Backend::detect());
-                    workspace.prepare_distributed(
-                        kind,
-                        Setup::Aggregates(&ids),
-                        &a,
-                        &distribution,
-                    )?;
-                    let stats = workspace.solve_prepared_distributed(
+                    workspace.prepare(kind, Setup::Aggregates(&ids), &a, &distribution)?;
+                    let stats = workspace.solve(
                         kind,
                         backend,
                         &a,

@@ -4,6 +4,9 @@
 
 mod common;
 
+use common::SetupAndSolve;
+use mps_kernels::solvers::WholeSystem;
+
 use common::{
     assemble, cholesky_solve, dense_rounded, mps_poisson, random_spd, with_threads, Rng, TestMatrix,
 };
@@ -44,7 +47,7 @@ fn run<F: Format, T: Stored<V>, V: Real, H: Native>(
         ..SolveOptions::default()
     };
     let mut workspace = SolverWorkspace::<V, H>::new(multigrid);
-    let stats = workspace.solve_with(kind, setup, backend, &a, &b, &mut x, &options)?;
+    let stats = workspace.setup_and_solve(kind, setup, backend, &a, &b, &mut x, &options)?;
     Ok((x, stats))
 }
 
@@ -210,7 +213,7 @@ fn refresh_keeps_the_aggregates_and_tracks_new_values() {
     let mut workspace = SolverWorkspace::<f64, f64>::default();
     let mut x = vec![0.0; m.rows()];
     let full = workspace
-        .solve_with(
+        .setup_and_solve(
             SolverKind::Mgcg,
             Setup::Full,
             backend,
@@ -224,7 +227,7 @@ fn refresh_keeps_the_aggregates_and_tracks_new_values() {
     // The same matrix again: the same hierarchy, so the same iterations.
     x.fill(0.0);
     let again = workspace
-        .solve_with(
+        .setup_and_solve(
             SolverKind::Mgcg,
             Setup::Refresh,
             backend,
@@ -252,7 +255,7 @@ fn refresh_keeps_the_aggregates_and_tracks_new_values() {
     let a2: <Csr as Format>::Matrix<f64> = assemble(&moved, &options);
     x.fill(0.0);
     let refreshed = workspace
-        .solve_with(
+        .setup_and_solve(
             SolverKind::Mgcg,
             Setup::Refresh,
             backend,
@@ -267,7 +270,7 @@ fn refresh_keeps_the_aggregates_and_tracks_new_values() {
     // iterations than aggregating the new matrix afresh.
     x.fill(0.0);
     let fresh = workspace
-        .solve_with(
+        .setup_and_solve(
             SolverKind::Mgcg,
             Setup::Full,
             backend,
@@ -286,7 +289,7 @@ fn refresh_keeps_the_aggregates_and_tracks_new_values() {
     let a3: <Csr as Format>::Matrix<f64> = assemble(&other, &options);
     let mut x3 = vec![0.0; other.rows()];
     let err = workspace
-        .solve_with(
+        .setup_and_solve(
             SolverKind::Mgcg,
             Setup::Refresh,
             backend,
@@ -387,8 +390,7 @@ fn bad_input_is_a_typed_setup_error() {
     let b = rhs::<f64>(n, 1);
     let mut x = vec![0.0; n];
     let fresh = Multigrid::<f64>::default();
-    let err =
-        mps_kernels::solvers::solve(backend, &a, &b, &mut x, &fresh, &SolveOptions::default());
+    let err = common::solve(backend, &a, &b, &mut x, &fresh, &SolveOptions::default());
     assert_eq!(
         err,
         Err(SolveError::PreconditionerMismatch {
@@ -410,7 +412,15 @@ fn bad_input_is_a_typed_setup_error() {
             let a: <Csr as Format>::Matrix<f64> =
                 assemble(broken, &BuildOptions::for_backend::<f64>(backend));
             let err = workspace
-                .solve(kind, backend, &a, &b, &mut x, &SolveOptions::default())
+                .setup_and_solve(
+                    kind,
+                    Setup::Full,
+                    backend,
+                    &a,
+                    &b,
+                    &mut x,
+                    &SolveOptions::default(),
+                )
                 .unwrap_err();
             assert!(
                 matches!(err, SolveError::Setup(_)),
@@ -420,7 +430,15 @@ fn bad_input_is_a_typed_setup_error() {
             assert!(err.to_string().contains(want), "{}: {err}", kind.name());
             // A failed setup leaves nothing half-built behind.
             let err = workspace
-                .solve_prepared(kind, backend, &a, &b, &mut x, &SolveOptions::default())
+                .solve(
+                    kind,
+                    backend,
+                    &a,
+                    &b,
+                    &mut x,
+                    &WholeSystem,
+                    &SolveOptions::default(),
+                )
                 .unwrap_err();
             let mismatch = SolveError::PreconditionerMismatch {
                 rows: n,

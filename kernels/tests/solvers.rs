@@ -3,11 +3,15 @@
 
 mod common;
 
+use common::SetupAndSolve;
+use mps_kernels::Setup;
+
+use common::solve;
 use common::{
     assemble, cholesky_solve, dense_rounded, mps_poisson, random_spd, with_threads, Rng, TestMatrix,
 };
 use mps_kernels::formats::{Csr, ExtEll, Format, Sell};
-use mps_kernels::solvers::{solve, Identity, Jacobi, SolveError, SolveOptions};
+use mps_kernels::solvers::{Identity, Jacobi, SolveError, SolveOptions};
 use mps_kernels::{Backend, BuildOptions, Real, SolverKind, SolverWorkspace, Stored};
 
 fn rhs(n: usize) -> Vec<f64> {
@@ -30,7 +34,7 @@ fn run<F: Format, T: Stored<V>, V: Real>(
         ..SolveOptions::default()
     };
     let stats = SolverWorkspace::<V>::default()
-        .solve(solver, backend, &a, &b, &mut x, &options)
+        .setup_and_solve(solver, Setup::Full, backend, &a, &b, &mut x, &options)
         .unwrap_or_else(|e| panic!("{} {}: {e}", m.name, solver.name()));
     assert!(stats.relative_residual <= tolerance);
     (
@@ -295,7 +299,7 @@ fn the_workspace_solves_exactly_as_solve_does() {
         }
         .unwrap();
         let s2 = workspace
-            .solve(kind, backend, &a, &b, &mut x2, &options)
+            .setup_and_solve(kind, Setup::Full, backend, &a, &b, &mut x2, &options)
             .unwrap();
         assert_eq!(s1, s2);
         assert!(x1.iter().zip(&x2).all(|(p, q)| p.to_bits() == q.to_bits()));

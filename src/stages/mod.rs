@@ -1,5 +1,7 @@
 //! The stages of one MPS time step, each a function of the particles and their neighbour
-//! list (no global state, so that the same stages can later run per MPI rank with halos).
+//! list, with no global state: the same stages run in one process and per MPI rank with its
+//! halo (`simulation::halo`). Each file's first line gives its place in the step (1-7, the
+//! pressure stage 5a-5f in the order `simulation::pressure` calls them).
 
 pub mod aggregates;
 pub mod boundary;

@@ -1,4 +1,4 @@
-//! Step 5d: the part of a step that depends on the matrix format and its value type —
+//! Step 5e: the part of a step that depends on the matrix format and its value type —
 //! writing the Laplacian rows into the format and solving with the kernel layer's CG —
 //! behind one object-safe trait, so every other stage is compiled once per precision only.
 //! The solve is warm-started from the previous step's pressure, which travels with the
@@ -117,9 +117,7 @@ where
         };
         let (kind, options) = (self.solver.kind, &self.solver.options);
         let start = std::time::Instant::now();
-        let prepared = self
-            .workspace
-            .prepare_distributed(kind, setup, matrix, distribution);
+        let prepared = self.workspace.prepare(kind, setup, matrix, distribution);
         // Every process enters CG's collectives, or none does.
         if !distribution.is_whole() {
             let failed = distribution.sum(if prepared.is_err() { 1.0 } else { 0.0 });
@@ -129,15 +127,9 @@ where
         }
         prepared?;
         let setup_seconds = start.elapsed().as_secs_f64();
-        let stats = self.workspace.solve_prepared_distributed(
-            kind,
-            self.backend,
-            matrix,
-            b,
-            x,
-            distribution,
-            options,
-        )?;
+        let stats =
+            self.workspace
+                .solve(kind, self.backend, matrix, b, x, distribution, options)?;
         Ok(Solved {
             stats,
             setup_seconds,

@@ -1,4 +1,4 @@
-//! Step 5c: the right-hand side of the pressure Poisson equation, `A p = b` with
+//! Step 5d: the right-hand side of the pressure Poisson equation, `A p = b` with
 //! `A = -(1/rho) <laplacian>` (so that compression gives positive pressure):
 //!
 //! - density (textbook): `b_i = gamma (n*_i - n0) / (n0 dt^2)`;

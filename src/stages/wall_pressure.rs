@@ -1,4 +1,4 @@
-//! Step 5e (hydrostatic walls): the pressure of wall and dummy particles, extrapolated from
+//! Step 5f (hydrostatic walls): the pressure of wall and dummy particles, extrapolated from
 //! the fluid around them, `p_w = sum_j w_wj (p_j + rho g . (r_w - r_j)) / sum_j w_wj` over the
 //! fluid within the number-density radius (Adami, Hu & Adams 2012, without the wall's
 //! acceleration: the walls are fixed). A wall with no fluid in reach has p = 0. The gradient

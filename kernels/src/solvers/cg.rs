@@ -6,7 +6,11 @@
 //! the working precision's floor has been reached and the solve says so instead of
 //! reporting a residual it does not have.
 //!
-//! Over several processes ([`solve_distributed_in`]) every vector operation runs over the
+//! [`conjugate_gradient`] is the one entry point, in faer's style: the output first, then
+//! the preconditioner, the operator, the right-hand side, the options, how the rows lie over
+//! the processes (`&WholeSystem` in one process) and the reused vectors.
+//!
+//! Over several processes every vector operation runs over the
 //! own rows, every dot product is summed over the processes, and every decision is taken on
 //! those global values, so all processes iterate alike; the preconditioner acts on each
 //! process's rows alone (a block preconditioner) unless it spans the processes itself. The
@@ -16,7 +20,7 @@ use crate::backend::Backend;
 use crate::formats::SparseMatrix;
 use crate::grow::Grow;
 use crate::real::{Real, Stored};
-use crate::solvers::distributed::{refresh_halo, refresh_halo_around, Distribution, WholeSystem};
+use crate::solvers::distributed::{refresh_halo, refresh_halo_around, Distribution};
 use crate::solvers::{Preconditioner, SolveError};
 use crate::vector;
 
@@ -145,75 +149,24 @@ pub struct CgVectors<V> {
     p: Vec<V>,
 }
 
-/// Solves `A x = b` by (preconditioned) CG, starting from the `x` given (warm start).
-/// Allocates its vectors; [`solve_in`] (or `SolverWorkspace`) reuses them.
-pub fn solve<T, V, M, P>(
-    backend: Backend,
-    a: &M,
-    b: &[V],
-    x: &mut [V],
-    preconditioner: &P,
-    options: &SolveOptions,
-) -> Result<SolveStats, SolveError>
-where
-    T: Stored<V>,
-    V: Real,
-    M: SparseMatrix<T>,
-    P: Preconditioner<V> + ?Sized,
-{
-    solve_in(
-        &mut CgVectors::default(),
-        backend,
-        a,
-        b,
-        x,
-        preconditioner,
-        options,
-    )
-}
-
-/// [`solve`] in the vectors of earlier solves: no allocation once they have grown to the
-/// largest size seen (and none at all without `record_history`).
-pub fn solve_in<T, V, M, P>(
-    vectors: &mut CgVectors<V>,
-    backend: Backend,
-    a: &M,
-    b: &[V],
-    x: &mut [V],
-    preconditioner: &P,
-    options: &SolveOptions,
-) -> Result<SolveStats, SolveError>
-where
-    T: Stored<V>,
-    V: Real,
-    M: SparseMatrix<T>,
-    P: Preconditioner<V> + ?Sized,
-{
-    solve_distributed_in(
-        vectors,
-        backend,
-        a,
-        b,
-        x,
-        preconditioner,
-        &WholeSystem,
-        options,
-    )
-}
-
-/// [`solve_in`] for the rows of this process under `distribution`: `b`, `x` and the matrix
-/// hold the own rows first, then the halo rows; on return `x` holds the solution on the own
-/// rows and its halo refreshed. Every process calls it together.
+/// Solves `A x = b` by preconditioned CG (`&Identity`: plain CG), starting from the `x`
+/// given (warm start), in `vectors` kept from earlier solves (no allocation once they have
+/// grown to the largest size seen, and none at all without `record_history`).
+///
+/// Over several processes, for this process's rows under `distribution`: `b`, `x` and the
+/// matrix hold the own rows first, then the halo rows; on return `x` holds the solution on the
+/// own rows and its halo refreshed. Every process calls it together. In one process
+/// `distribution` is `&WholeSystem`.
 #[allow(clippy::too_many_arguments)]
-pub fn solve_distributed_in<T, V, M, P>(
-    vectors: &mut CgVectors<V>,
-    backend: Backend,
-    a: &M,
-    b: &[V],
+pub fn conjugate_gradient<T, V, M, P>(
     x: &mut [V],
     preconditioner: &P,
-    distribution: &dyn Distribution,
+    a: &M,
+    b: &[V],
     options: &SolveOptions,
+    distribution: &dyn Distribution,
+    backend: Backend,
+    vectors: &mut CgVectors<V>,
 ) -> Result<SolveStats, SolveError>
 where
     T: Stored<V>,

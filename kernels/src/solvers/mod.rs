@@ -8,7 +8,7 @@ mod preconditioner;
 mod sgs;
 mod workspace;
 
-pub use cg::{solve, solve_distributed_in, solve_in, CgVectors, SolveOptions, SolveStats};
+pub use cg::{conjugate_gradient, CgVectors, SolveOptions, SolveStats};
 pub use distributed::{refresh_halo, refresh_halo_around, Distribution, HaloValue, WholeSystem};
 pub use error::{SetupError, SolveError};
 pub use multigrid::{Cycle, DistributedMultigrid, Multigrid, MultigridOptions, NO_AGGREGATE};

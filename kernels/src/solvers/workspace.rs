@@ -1,10 +1,12 @@
 //! What a time loop keeps between pressure solves: the CG vectors and the state of every
 //! preconditioner, so that solving every step allocates nothing after the first (or after
-//! the largest matrix so far).
+//! the largest matrix so far). Two calls, each with the distributed form behind the same
+//! signature (`&WholeSystem` in one process): [`SolverWorkspace::prepare`] sets up the
+//! preconditioner for a new matrix, [`SolverWorkspace::solve`] runs CG with it.
 //!
 //! ```
 //! use mps_kernels::formats::SellMatrix;
-//! use mps_kernels::solvers::{MultigridOptions, Setup, SolveOptions, SolverWorkspace};
+//! use mps_kernels::solvers::{MultigridOptions, Setup, SolveOptions, SolverWorkspace, WholeSystem};
 //! use mps_kernels::synthetic::SyntheticMatrix;
 //! use mps_kernels::{Backend, BuildOptions, SolverKind, SparseMatrix};
 //!
@@ -16,16 +18,17 @@
 //!     let a: SellMatrix<f64> = SyntheticMatrix::random_spd(500, 12, seed)
 //!         .assemble(&BuildOptions::for_backend::<f64>(backend))?;
 //!     let b = vec![1.0; a.rows()];
-//!     let stats = workspace.solve_with(
-//!         SolverKind::Mgcg, Setup::Full, backend, &a, &b, &mut x, &SolveOptions::default(),
-//!     )?;
+//!     let kind = SolverKind::Mgcg;
+//!     workspace.prepare(kind, Setup::Full, &a, &WholeSystem)?;
+//!     let stats =
+//!         workspace.solve(kind, backend, &a, &b, &mut x, &WholeSystem, &SolveOptions::default())?;
 //!     assert!(stats.relative_residual <= 1e-8);
 //! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::cg::{solve_distributed_in, CgVectors};
-use super::distributed::{Distribution, WholeSystem};
+use super::cg::{conjugate_gradient, CgVectors};
+use super::distributed::Distribution;
 use super::multigrid::{DistributedMultigrid, Multigrid, MultigridOptions};
 use super::sgs::SymmetricGaussSeidel;
 use super::{
@@ -77,52 +80,12 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
         }
     }
 
-    /// Sets up `kind`'s preconditioner for `a` (a full setup) and solves `A x = b` from the
-    /// `x` given.
-    pub fn solve<T: Stored<V>, M: SparseMatrix<T>>(
-        &mut self,
-        kind: SolverKind,
-        backend: Backend,
-        a: &M,
-        b: &[V],
-        x: &mut [V],
-        options: &SolveOptions,
-    ) -> Result<SolveStats, SolveError> {
-        self.solve_with(kind, Setup::Full, backend, a, b, x, options)
-    }
-
-    /// [`Self::solve`] with a chosen kind of setup.
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve_with<T: Stored<V>, M: SparseMatrix<T>>(
-        &mut self,
-        kind: SolverKind,
-        setup: Setup<'_>,
-        backend: Backend,
-        a: &M,
-        b: &[V],
-        x: &mut [V],
-        options: &SolveOptions,
-    ) -> Result<SolveStats, SolveError> {
-        self.prepare(kind, setup, a)?;
-        self.solve_prepared(kind, backend, a, b, x, options)
-    }
-
-    /// The setup half of [`Self::solve_with`] (to time it, or to solve several right-hand
-    /// sides with one setup).
+    /// Sets up `kind`'s preconditioner for `a` (to time it, or to solve several right-hand
+    /// sides with one setup). Over several processes, for this process's rows under
+    /// `distribution` (every process calls it together): mgcg then builds a
+    /// [`DistributedMultigrid`], which needs the first-level aggregates
+    /// ([`Setup::Aggregates`]); the other kinds act on each process's rows alone.
     pub fn prepare<T: Stored<V>, M: SparseMatrix<T>>(
-        &mut self,
-        kind: SolverKind,
-        setup: Setup<'_>,
-        a: &M,
-    ) -> Result<(), SetupError> {
-        self.prepare_distributed(kind, setup, a, &WholeSystem)
-    }
-
-    /// [`Self::prepare`] for this process's rows of a distributed system; every process
-    /// calls it together. mgcg then builds a [`DistributedMultigrid`], which needs the
-    /// first-level aggregates ([`Setup::Aggregates`]); the other kinds act on each
-    /// process's rows alone.
-    pub fn prepare_distributed<T: Stored<V>, M: SparseMatrix<T>>(
         &mut self,
         kind: SolverKind,
         setup: Setup<'_>,
@@ -148,23 +111,10 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
         }
     }
 
-    /// The solve half: CG with the preconditioner as the last [`Self::prepare`] left it.
-    pub fn solve_prepared<T: Stored<V>, M: SparseMatrix<T>>(
-        &mut self,
-        kind: SolverKind,
-        backend: Backend,
-        a: &M,
-        b: &[V],
-        x: &mut [V],
-        options: &SolveOptions,
-    ) -> Result<SolveStats, SolveError> {
-        self.solve_prepared_distributed(kind, backend, a, b, x, &WholeSystem, options)
-    }
-
-    /// [`Self::solve_prepared`] for this process's rows of a distributed system (see
-    /// [`solve_distributed_in`]), after [`Self::prepare_distributed`].
+    /// Solves `A x = b` from the `x` given by CG with the preconditioner as the last
+    /// [`Self::prepare`] left it, under the same `distribution` (see [`conjugate_gradient`]).
     #[allow(clippy::too_many_arguments)]
-    pub fn solve_prepared_distributed<T: Stored<V>, M: SparseMatrix<T>>(
+    pub fn solve<T: Stored<V>, M: SparseMatrix<T>>(
         &mut self,
         kind: SolverKind,
         backend: Backend,
@@ -183,15 +133,15 @@ impl<V: Real, H: Native> SolverWorkspace<V, H> {
             SolverKind::Mgcg if !distribution.is_whole() => &self.distributed,
             SolverKind::Mgcg => &self.multigrid,
         };
-        solve_distributed_in(
-            &mut self.vectors,
-            backend,
-            a,
-            b,
+        conjugate_gradient(
             x,
             preconditioner,
-            distribution,
+            a,
+            b,
             options,
+            distribution,
+            backend,
+            &mut self.vectors,
         )
     }
 

@@ -1,7 +1,11 @@
 //! Test matrices, a dense reference and a small Cholesky solver shared by the kernel tests.
 #![allow(dead_code)]
 
-use mps_kernels::{BuildOptions, Real, SparseMatrix};
+use mps_kernels::solvers::{
+    conjugate_gradient, CgVectors, Preconditioner, Setup, SolveError, SolveOptions, SolveStats,
+    SolverWorkspace, WholeSystem,
+};
+use mps_kernels::{Backend, BuildOptions, Native, Real, SolverKind, SparseMatrix, Stored};
 
 pub use mps_kernels::synthetic::{Rng, SyntheticMatrix as TestMatrix};
 
@@ -95,4 +99,64 @@ pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R 
         .build()
         .expect("thread pool")
         .install(f)
+}
+
+/// Plain or preconditioned CG in one process with fresh vectors (the tests' shorthand for
+/// [`conjugate_gradient`]).
+pub fn solve<T, V, M, P>(
+    backend: Backend,
+    a: &M,
+    b: &[V],
+    x: &mut [V],
+    preconditioner: &P,
+    options: &SolveOptions,
+) -> Result<SolveStats, SolveError>
+where
+    T: Stored<V>,
+    V: Real,
+    M: SparseMatrix<T>,
+    P: Preconditioner<V> + ?Sized,
+{
+    let vectors = &mut CgVectors::default();
+    conjugate_gradient(
+        x,
+        preconditioner,
+        a,
+        b,
+        options,
+        &WholeSystem,
+        backend,
+        vectors,
+    )
+}
+
+/// A workspace's setup and solve in one process, one call (the tests' shorthand).
+pub trait SetupAndSolve<V: Real> {
+    #[allow(clippy::too_many_arguments)]
+    fn setup_and_solve<T: Stored<V>, M: SparseMatrix<T>>(
+        &mut self,
+        kind: SolverKind,
+        setup: Setup<'_>,
+        backend: Backend,
+        a: &M,
+        b: &[V],
+        x: &mut [V],
+        options: &SolveOptions,
+    ) -> Result<SolveStats, SolveError>;
+}
+
+impl<V: Real, H: Native> SetupAndSolve<V> for SolverWorkspace<V, H> {
+    fn setup_and_solve<T: Stored<V>, M: SparseMatrix<T>>(
+        &mut self,
+        kind: SolverKind,
+        setup: Setup<'_>,
+        backend: Backend,
+        a: &M,
+        b: &[V],
+        x: &mut [V],
+        options: &SolveOptions,
+    ) -> Result<SolveStats, SolveError> {
+        self.prepare(kind, setup, a, &WholeSystem)?;
+        self.solve(kind, backend, a, b, x, &WholeSystem, options)
+    }
 }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use mps_kernels::formats::{Format, Sell};
-use mps_kernels::solvers::{Cycle, MultigridOptions, Preconditioner};
+use mps_kernels::solvers::{Cycle, MultigridOptions, Preconditioner, WholeSystem};
 use mps_kernels::synthetic::{block_aggregates, Rng, SyntheticMatrix};
 use mps_kernels::{
     Backend, BuildOptions, Native, Setup, SolveOptions, SolverKind, SolverWorkspace, SparseMatrix,
@@ -93,20 +93,20 @@ fn run<H: Native>(
     for round in 0..=case.repeats {
         let t = Instant::now();
         workspace
-            .prepare(config.kind, config.setup, a)
+            .prepare(config.kind, config.setup, a, &WholeSystem)
             .expect("benchmark matrices are SPD");
         let setup_time = t.elapsed().as_secs_f64();
         let refresh_time = (config.kind == SolverKind::Mgcg).then(|| {
             let t = Instant::now();
             workspace
-                .prepare(config.kind, Setup::Refresh, a)
+                .prepare(config.kind, Setup::Refresh, a, &WholeSystem)
                 .expect("same rows");
             t.elapsed().as_secs_f64()
         });
         x.fill(0.0);
         let t = Instant::now();
         let stats = workspace
-            .solve_prepared(config.kind, backend, a, b, &mut x, &options)
+            .solve(config.kind, backend, a, b, &mut x, &WholeSystem, &options)
             .expect("benchmark solves converge");
         if round > 0 {
             setup.push(setup_time);
@@ -165,7 +165,12 @@ fn cycle_cost(backend: Backend, case: &Case, a: &Matrix, b: &[f64]) -> [f64; 3] 
             ..MultigridOptions::default()
         });
         workspace
-            .prepare(SolverKind::Mgcg, Setup::Aggregates(&case.aggregates), a)
+            .prepare(
+                SolverKind::Mgcg,
+                Setup::Aggregates(&case.aggregates),
+                a,
+                &WholeSystem,
+            )
             .expect("SPD");
         let mut z = vec![0.0; a.rows()];
         time(&mut || {
