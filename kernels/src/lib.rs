@@ -17,6 +17,7 @@ pub mod memory;
 pub mod precision;
 pub mod real;
 pub mod solvers;
+pub mod spmv_cases;
 pub mod synthetic;
 pub mod vector;
 

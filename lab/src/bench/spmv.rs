@@ -3,14 +3,12 @@
 //! figure. Each figure is the median of repeated timed batches.
 
 use std::fmt::Write as _;
-use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use mps_kernels::formats::{visit_all, Format, FormatVisitor};
-use mps_kernels::synthetic::{benchmark_matrices, SyntheticMatrix};
-use mps_kernels::{Backend, BuildOptions, Real, SparseMatrix, Stored};
-use rayon::prelude::*;
+use mps_kernels::spmv_cases::{for_each_spmv_case, stream_triad, MAX_DENSE_BYTES};
+use mps_kernels::synthetic::benchmark_matrices;
+use mps_kernels::Backend;
 use serde_json::json;
 
 use crate::pages::{write_json, write_text, Machine};
@@ -23,9 +21,6 @@ pub struct SpmvOptions {
     pub out_dir: PathBuf,
     pub backend: Backend,
 }
-
-/// Formats larger than this are not measured (the dense 31 k x 31 k matrix is 7.7 GB).
-const MAX_MATRIX_BYTES: u128 = 1 << 30;
 
 /// Median seconds of one call of `f`: `samples` batches, each long enough (>= 20 ms) that
 /// the clock's resolution does not matter.
@@ -68,75 +63,12 @@ struct Row {
     traffic_bytes: usize,
 }
 
-struct Measure<'a> {
-    matrix: &'a SyntheticMatrix,
-    samples: usize,
-    pools: &'a [(usize, rayon::ThreadPool)],
-    rows: Vec<Row>,
-}
-
-impl Measure<'_> {
-    fn run<F: Format, T: Stored<V>, V: Real>(&mut self, precision: &'static str) {
-        let m = self.matrix;
-        let bytes = (m.rows() as u128).pow(2) * core::mem::size_of::<T>() as u128;
-        if F::NAME == "dense" && bytes > MAX_MATRIX_BYTES {
-            return;
-        }
-        let x: Vec<V> = (0..m.rows())
-            .map(|i| V::from_f64(1.0 + (i % 7) as f64 * 0.1))
-            .collect();
-        let mut y = vec![V::zero(); m.rows()];
-        for backend in Backend::available() {
-            let Ok(matrix) =
-                m.assemble::<T, F::Matrix<T>>(&BuildOptions::for_backend::<V>(backend))
-            else {
-                continue;
-            };
-            let memory = matrix.memory();
-            for (threads, pool) in self.pools {
-                let seconds = pool.install(|| {
-                    median_seconds(self.samples, || matrix.spmv(backend, black_box(&x), &mut y))
-                });
-                self.rows.push(Row {
-                    format: F::NAME,
-                    backend: backend.name(),
-                    precision,
-                    threads: *threads,
-                    seconds,
-                    storage_bytes: memory.total(),
-                    padding_bytes: memory.padding,
-                    traffic_bytes: memory.total() + 2 * m.rows() * core::mem::size_of::<V>(),
-                });
-            }
-        }
-    }
-}
-
-impl FormatVisitor for Measure<'_> {
-    type Output = ();
-    fn visit<F: Format>(&mut self) {
-        self.run::<F, f64, f64>("f64");
-        self.run::<F, f32, f32>("f32");
-        self.run::<F, f32, f64>("mixed");
-    }
-}
-
 /// STREAM triad `a = b + s c` on `n` f64 per array: GB/s, bytes counted as STREAM does.
 fn triad(n: usize, samples: usize, pool: &rayon::ThreadPool) -> f64 {
     let b = vec![1.0f64; n];
     let c = vec![2.0f64; n];
     let mut a = vec![0.0f64; n];
-    let seconds = pool.install(|| {
-        median_seconds(samples, || {
-            a.par_chunks_mut(1 << 14)
-                .zip(b.par_chunks(1 << 14).zip(c.par_chunks(1 << 14)))
-                .for_each(|(a, (b, c))| {
-                    for i in 0..a.len() {
-                        a[i] = b[i] + 3.0 * c[i];
-                    }
-                })
-        })
-    });
+    let seconds = pool.install(|| median_seconds(samples, || stream_triad(&mut a, &b, &c)));
     24.0 * n as f64 / seconds / 1e9
 }
 
@@ -172,13 +104,23 @@ pub fn spmv(options: &SpmvOptions) -> Result<(), Error> {
     }
     for (label, matrix) in benchmark_matrices(!options.quick) {
         eprintln!("spmv: {label} matrix, {} rows", matrix.rows());
-        let mut measure = Measure {
-            matrix: &matrix,
-            samples,
-            pools: &pools,
-            rows: Vec::new(),
-        };
-        visit_all(&mut measure);
+        let mut measured = Vec::new();
+        for_each_spmv_case(&matrix, &mut |case| {
+            for (threads, pool) in &pools {
+                let spmv = &mut *case.spmv;
+                let seconds = pool.install(|| median_seconds(samples, &mut *spmv));
+                measured.push(Row {
+                    format: case.format,
+                    backend: case.backend.name(),
+                    precision: case.precision,
+                    threads: *threads,
+                    seconds,
+                    storage_bytes: case.memory.total(),
+                    padding_bytes: case.memory.padding,
+                    traffic_bytes: case.traffic_bytes,
+                });
+            }
+        });
         let (rows, nnz) = (matrix.rows(), matrix.nnz());
         let _ = writeln!(
             md,
@@ -187,7 +129,7 @@ pub fn spmv(options: &SpmvOptions) -> Result<(), Error> {
              | padding MB |\n|---|---|---|---|---|---|---|---|---|",
             nnz as f64 / rows as f64
         );
-        for row in &measure.rows {
+        for row in &measured {
             let ns_per_nnz = row.seconds * 1e9 / nnz as f64;
             let gbs = row.traffic_bytes as f64 / row.seconds / 1e9;
             let _ = writeln!(
@@ -215,7 +157,7 @@ pub fn spmv(options: &SpmvOptions) -> Result<(), Error> {
     let _ = writeln!(
         md,
         "\nThe dense format is left out where it would need more than {:.1} GB.",
-        MAX_MATRIX_BYTES as f64 / 1e9
+        MAX_DENSE_BYTES as f64 / 1e9
     );
     let name = if options.quick { "spmv-quick" } else { "spmv" };
     write_text(&options.out_dir.join(format!("{name}.md")), &md)?;
