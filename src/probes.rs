@@ -2,7 +2,8 @@
 //!
 //! - `pressure` at `[x, y, z]`: the kernel-weighted average `sum_j w_j p_j / sum_j w_j` of the
 //!   fluid and wall pressures within the number-density radius of the point (w the MPS weight
-//!   of that radius); 0 where no such particle is near (a dry sensor);
+//!   of that radius); 0 where no such particle is near (a dry sensor). With geometry walls,
+//!   each fluid pressure is mirrored onto the point: `p_j + rho g . (x_s - x_j)`;
 //! - `level` over `[x, z]`: the height of the free surface above that point, from the fluid's
 //!   number density along the vertical. Sampled every [`LEVEL_SAMPLE`] l0 upwards from the
 //!   first fluid layer's centres (half a spacing above the floor's face), the surface is
@@ -78,7 +79,12 @@ pub fn sample_shared<R: Real>(
                 matches!(kind[j], ParticleType::Fluid | ParticleType::Wall) && !in_halo(j)
             };
             let (sum, total) = weighted(particles, hood, g, point, wet, |j| {
-                particles.pressure[j].as_f64()
+                let p = particles.pressure[j].as_f64();
+                let Some(rho_g) = g.mirror else {
+                    return p;
+                };
+                let x = particles.position[j].map(Real::as_f64);
+                p + (0..3).map(|k| rho_g[k] * (point[k] - x[k])).sum::<f64>()
             });
             let mut sums = [sum, total];
             if let Some(t) = transport {

@@ -1,10 +1,11 @@
 //! The first 20 steps of the textbook case (l0 = 0.075), pinned by a snapshot: under the
 //! textbook scheme with the paper's ext-ELL + CG, and under the improved preset with the
-//! defaults (SELL + multigrid CG); identical for every SIMD backend and thread count in f64.
+//! defaults (SELL + multigrid CG), with wall particles and with geometry walls; identical for
+//! every SIMD backend and thread count in f64.
 
 mod common;
 
-use common::{default_settings, improved, runner, settings, textbook};
+use common::{backend, default_settings, improved, runner, settings, textbook};
 use mps::prelude::*;
 use serde::Serialize;
 
@@ -87,5 +88,23 @@ fn first_20_steps_of_the_textbook_case_under_the_improved_scheme() {
     let last = reference.last().unwrap();
     assert!((1_000..20_000).contains(&last.max_pressure), "{last:?}");
     assert!(last.front_x.parse::<f64>().unwrap() > reference[0].front_x.parse::<f64>().unwrap());
+    insta::assert_yaml_snapshot!(reference);
+}
+
+#[test]
+fn first_20_steps_of_the_textbook_case_under_the_improved_scheme_with_geometry_walls() {
+    let mut d = improved().description;
+    d.mps.wall_model = Some(mps::walls::WallModel::Geometry);
+    let scene = Scene::new(d).expect("the built-in scene is valid");
+    let reference = same_everywhere(&scene, &default_settings());
+    // Physics as above, and the same front as with wall particles to a few millimetres: the
+    // walls' sums are the same sums. (The largest pressure is the fluid's alone here; with
+    // wall particles it is often a floor particle's, extrapolated below the fluid.)
+    assert!(reference.iter().all(|s| (1..50).contains(&s.cg_iterations)));
+    let last = reference.last().unwrap();
+    assert!((1_000..20_000).contains(&last.max_pressure), "{last:?}");
+    let with_particles = first_steps(&improved(), &default_settings(), backend(), 0, 20);
+    let front = |s: &Step| s.front_x.parse::<f64>().unwrap();
+    assert!((front(last) - front(with_particles.last().unwrap())).abs() < 0.005);
     insta::assert_yaml_snapshot!(reference);
 }

@@ -9,6 +9,7 @@ use mps_kernels::{Precision, SolverKind, FORMAT_NAMES};
 use mps::neighbours::SearchMethod;
 use mps::scene::SCENE_NAMES;
 use mps::scheme::Preset;
+use mps::walls::WallModel;
 
 /// A choice by one of its names: the names listed in `--help`, the value typed.
 fn named<T>(names: &'static [&'static str]) -> impl TypedValueParser<Value = T>
@@ -267,6 +268,12 @@ pub struct RunArgs {
     /// `[mps] scheme`; keys naming single operators still apply).
     #[arg(long, value_parser = named::<Preset>(Preset::NAMES))]
     pub scheme: Option<Preset>,
+
+    /// How the walls enter the operators: wall and dummy particles, or geometry (a signed
+    /// distance and precomputed wall sums, no wall particles; over the scene's
+    /// `[mps] wall_model`).
+    #[arg(long, value_parser = named::<WallModel>(WallModel::NAMES))]
+    pub wall_model: Option<WallModel>,
 
     /// A fixed time step in seconds (default: the scene's; built-in scenes step adaptively).
     #[arg(long, value_name = "S")]

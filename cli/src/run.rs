@@ -47,6 +47,9 @@ impl RunRecord {
         if let Some(preset) = args.scheme {
             description.mps.scheme = Some(preset);
         }
+        if let Some(model) = args.wall_model {
+            description.mps.wall_model = Some(model);
+        }
         if let Some(dt) = args.dt {
             if !(dt > 0.0 && dt.is_finite()) {
                 return Err(Error::Config(format!("--dt {dt} must be a positive time")));

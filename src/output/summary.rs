@@ -22,6 +22,12 @@ pub struct Summary {
     pub fluid_particles: usize,
     pub wall_particles: usize,
     pub dummy_particles: usize,
+    /// "particles" or "geometry" (`[mps] wall_model`).
+    #[serde(default = "particle_walls")]
+    pub wall_model: String,
+    /// Virtual wall points the geometry walls' sums run over (0 with wall particles).
+    #[serde(default)]
+    pub virtual_wall_points: usize,
     /// Particles removed for leaving the domain.
     #[serde(default)]
     pub escaped: usize,
@@ -85,6 +91,10 @@ pub struct Summary {
 
 fn one() -> usize {
     1
+}
+
+fn particle_walls() -> String {
+    "particles".into()
 }
 
 /// Halo and reduction traffic of a distributed run, per rank and step.

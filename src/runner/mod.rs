@@ -395,6 +395,8 @@ impl Runner {
             fluid_particles: scene.count(ParticleType::Fluid),
             wall_particles: scene.count(ParticleType::Wall),
             dummy_particles: scene.count(ParticleType::Dummy),
+            wall_model: scene.wall_model().name().to_string(),
+            virtual_wall_points: scene.walls.as_ref().map_or(0, |w| w.points.len()),
             escaped: self.escaped(),
             ghosts: self.escaped(),
             steps: t.steps,

@@ -12,6 +12,7 @@ use crate::scheme::{
     CollisionModel, Gradient, Laplacian, NegativePressure, Preset as SchemePreset, Regularisation,
     Scheme, Source, Surface, SurfacePressure, WallPressure, WallVelocity,
 };
+use crate::walls::WallModel;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -151,6 +152,9 @@ pub struct Mps {
     pub laplacian: Option<Laplacian>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surface: Option<Surface>,
+    /// Wall and dummy particles (left out) or walls as geometry (`crate::walls`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_model: Option<WallModel>,
     /// The pressure condition of wall particles: solved, neumann or hydrostatic.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub walls: Option<WallPressure>,

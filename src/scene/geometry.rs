@@ -4,6 +4,7 @@
 use super::aabb::Aabb;
 use super::description::{Block, SceneDescription};
 use crate::particles::{InitialParticle, ParticleType};
+use crate::walls::{Cuboid, Solid, WallShape};
 
 /// Wall layers, and wall + dummy layers, around the tank and at the faces of obstacles.
 const WALL_LAYERS: f64 = 2.0;
@@ -90,6 +91,51 @@ pub fn particles(scene: &SceneDescription, l0: f64) -> Vec<InitialParticle> {
         }
     }
     out
+}
+
+/// The walls as geometry: the fluid of `particles` (less any inside a wall) and the shape of
+/// its walls, whose virtual points are the wall and dummy particles that `particles` made.
+/// A lattice interval `(a, b]` of wall points is the solid `[a + l0/2, b + l0/2]`: the union
+/// of the points' l0 cubes.
+pub fn wall_shape(
+    scene: &SceneDescription,
+    l0: f64,
+    particles: Vec<InitialParticle>,
+) -> (Vec<InitialParticle>, WallShape) {
+    let (lo, hi) = (scene.tank.min, scene.tank.max);
+    let (half, solid) = (0.5 * l0, SOLID_LAYERS * l0);
+    let shift = |b: [f64; 3]| b.map(|v| v + half);
+    let solid = Solid {
+        outer: Cuboid {
+            min: shift(lo.map(|v| v - solid)),
+            max: shift([hi[0] + solid, hi[1], hi[2] + solid]),
+        },
+        inner: Cuboid {
+            min: shift(lo),
+            max: [hi[0] + half, f64::INFINITY, hi[2] + half],
+        },
+        obstacles: scene
+            .obstacles
+            .iter()
+            .map(|b| Cuboid {
+                min: shift(b.min),
+                max: shift(b.max),
+            })
+            .collect(),
+    };
+    let (fluid, walls): (Vec<_>, Vec<_>) = particles
+        .into_iter()
+        .partition(|p| p.kind == ParticleType::Fluid);
+    let fluid = fluid
+        .into_iter()
+        .filter(|p| solid.distance(p.position).0 > 0.0)
+        .collect();
+    let shape = WallShape {
+        points: walls.iter().map(|p| p.position).collect(),
+        solid,
+        anchor: lo,
+    };
+    (fluid, shape)
 }
 
 /// The domain box: the walls plus a margin, and the headroom above the rim.

@@ -26,6 +26,7 @@ pub use validate::{available_memory, validate, BYTES_PER_PARTICLE};
 use crate::error::{Error, SceneError};
 use crate::particles::ParticleType;
 use crate::scheme::{Preset, Scheme};
+use crate::walls::{WallModel, WallShape};
 
 /// A complete initial condition.
 #[derive(Clone, Debug)]
@@ -42,6 +43,8 @@ pub struct Scene {
     pub probes: Vec<Probe>,
     pub probe_geometry: ProbeGeometry,
     pub particles: Vec<InitialParticle>,
+    /// The walls as geometry (`[mps] wall_model = "geometry"`); `None` with wall particles.
+    pub walls: Option<WallShape>,
     pub domain: Aabb,
 }
 
@@ -64,13 +67,25 @@ impl Scene {
             // layer a spacing above it.
             floor: description.tank.min[1] + 0.5 * l0,
             top: domain.max[1],
+            mirror: (description.mps.wall_model == Some(WallModel::Geometry))
+                .then(|| parameters.gravity.map(|g| g * parameters.density)),
+        };
+        let mut particles = geometry::particles(&description, l0);
+        let walls = match description.mps.wall_model.unwrap_or(WallModel::Particles) {
+            WallModel::Particles => None,
+            WallModel::Geometry => {
+                let (fluid, shape) = geometry::wall_shape(&description, l0, particles);
+                particles = fluid;
+                Some(shape)
+            }
         };
         Ok(Scene {
             probes: description.probes.iter().map(Probe::from_spec).collect(),
             probe_geometry,
             name: description.name.clone(),
             scheme,
-            particles: geometry::particles(&description, l0),
+            particles,
+            walls,
             domain,
             description,
             parameters,
@@ -114,6 +129,14 @@ impl Scene {
         let mut d = self.description.clone();
         d.particles.spacing = l0;
         Scene::new(d)
+    }
+
+    pub fn wall_model(&self) -> WallModel {
+        if self.walls.is_some() {
+            WallModel::Geometry
+        } else {
+            WallModel::Particles
+        }
     }
 
     pub fn count(&self, kind: ParticleType) -> usize {

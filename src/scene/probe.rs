@@ -43,4 +43,8 @@ pub struct ProbeGeometry {
     /// and the top of the domain (m).
     pub floor: f64,
     pub top: f64,
+    /// `rho g` where the walls are geometry: a pressure probe then reads the fluid's pressure
+    /// mirrored onto the probe point, `p_j + rho g . (x_s - x_j)`, as hydrostatic walls give
+    /// wall particles theirs. `None` with wall particles, whose pressures it reads.
+    pub mirror: Option<[f64; 3]>,
 }

@@ -31,6 +31,7 @@ use crate::stages::{
     boundary, collision, gravity_viscosity, movement, pressure_gradient, shifting, Coefficients,
 };
 use crate::timers::{Phase, PhaseTimes};
+use crate::walls::{contact, WallGeometry};
 use halo::Halo;
 
 /// What one step did.
@@ -88,6 +89,8 @@ pub struct Simulation<R: Real> {
     domain: Aabb,
     set: ParticleSet<R>,
     pressure_solver: Box<dyn PressureSolver<R>>,
+    /// The walls as geometry; `None` with wall particles.
+    walls: Option<WallGeometry>,
     /// Buffers of the stages, kept between steps.
     work: Workspace<R>,
     step: usize,
@@ -137,6 +140,10 @@ impl<R: Real> Simulation<R> {
             domain: scene.domain,
             set,
             pressure_solver,
+            walls: scene
+                .walls
+                .as_ref()
+                .map(|shape| WallGeometry::new(shape, &scene.parameters)),
             work: Workspace::default(),
             step: 0,
             time: 0.0,
@@ -285,10 +292,12 @@ impl<R: Real> Simulation<R> {
             self.refresh(progress, self.parameters.laplacian_radius());
         }
         let (set, acceleration) = (&mut self.set, &mut self.work.acceleration);
+        let walls = self.walls.as_ref();
         progress.times.measure(Phase::Other, || {
             let list = set.neighbourhood.list();
-            gravity_viscosity::gravity_viscosity(&set.particles, list, &c, acceleration);
+            gravity_viscosity::gravity_viscosity(&set.particles, list, &c, walls, acceleration);
             movement::move_explicit(&mut set.particles, acceleration, c.dt);
+            keep_out(&mut set.particles, walls);
         });
         self.refresh_halo(progress);
         self.check_finite(progress, "explicit move")
@@ -303,6 +312,7 @@ impl<R: Real> Simulation<R> {
         let c = self.coefficients;
         self.refresh(progress, reach);
         let (set, after) = (&mut self.set, &mut self.work.acceleration);
+        let walls = self.walls.as_ref();
         progress.times.measure(Phase::Other, || {
             collision::collision(
                 &mut set.particles,
@@ -310,8 +320,10 @@ impl<R: Real> Simulation<R> {
                 &c,
                 model,
                 reach,
+                walls,
                 after,
-            )
+            );
+            keep_out(&mut set.particles, walls);
         });
         self.refresh_halo(progress);
         self.check_finite(progress, "collision")
@@ -321,7 +333,7 @@ impl<R: Real> Simulation<R> {
     fn correct(&mut self, progress: &mut StepProgress) -> Result<(), SimulationError> {
         let c = self.coefficients;
         let scheme = self.scheme;
-        let (set, work) = (&mut self.set, &mut self.work);
+        let (set, work, walls) = (&mut self.set, &mut self.work, self.walls.as_ref());
         let cmps = scheme.gradient == Gradient::Cmps;
         progress.times.measure(Phase::Other, || {
             if scheme.gradient == Gradient::Corrected {
@@ -355,10 +367,11 @@ impl<R: Real> Simulation<R> {
                 &mut work.acceleration,
             );
             movement::move_pressure(&mut set.particles, &work.acceleration, c.dt);
+            keep_out(&mut set.particles, walls);
         });
         if scheme.regularisation == Regularisation::Shifting {
             self.refresh_halo(progress);
-            let (set, work) = (&mut self.set, &mut self.work);
+            let (set, work, walls) = (&mut self.set, &mut self.work, self.walls.as_ref());
             progress.times.measure(Phase::Other, || {
                 shifting::shift(
                     &mut set.particles,
@@ -366,7 +379,8 @@ impl<R: Real> Simulation<R> {
                     &work.unknowns,
                     &c,
                     &mut work.shifts,
-                )
+                );
+                keep_out(&mut set.particles, walls);
             });
         }
         self.refresh_halo(progress);
@@ -406,5 +420,12 @@ impl<R: Real> Simulation<R> {
         let set = &mut self.set;
         Halo::new(set.decomposition.as_ref())
             .refresh_particles(&mut set.particles, &mut progress.times);
+    }
+}
+
+/// Puts fluid that a move left inside a geometry wall back on its surface.
+fn keep_out<R: Real>(particles: &mut Particles<R>, walls: Option<&WallGeometry>) {
+    if let Some(walls) = walls {
+        contact::keep_out(particles, walls);
     }
 }

@@ -62,9 +62,9 @@ impl<R: Real> Simulation<R> {
             decomposition,
             ..
         } = &mut self.set;
-        let pairs = &mut self.work.pairs;
+        let (pairs, walls) = (&mut self.work.pairs, self.walls.as_ref());
         progress.times.measure(Phase::Neighbours, || {
-            pairs.rebuild(particles, neighbourhood, &c)
+            pairs.rebuild(particles, neighbourhood, &c, walls)
         });
         progress.times.measure(Phase::Other, || {
             number_density::number_density(particles, pairs)

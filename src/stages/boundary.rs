@@ -55,8 +55,8 @@ impl Unknowns {
     }
 }
 
-/// `sum_j w r_ij / sum_j w` over the number-density neighbours: points into the fluid, and
-/// is small where the neighbours surround the particle.
+/// `sum_j w r_ij / sum_j w` over the number-density neighbours (geometry walls' `C` and `N`
+/// included): points into the fluid, and is small where the neighbours surround the particle.
 fn centroid<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> Option<[R; 3]> {
     let pos = &particles.position;
     let (mut sum, mut weight) = ([R::zero(); 3], R::zero());
@@ -66,6 +66,12 @@ fn centroid<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> Op
             sum[k] += pair.w * d[k];
         }
         weight += pair.w;
+    }
+    if let Some(wall) = pairs.wall(i) {
+        for (s, offset) in sum.iter_mut().zip(&wall.sums.offset) {
+            *s += *offset;
+        }
+        weight += wall.sums.number_density;
     }
     (weight > R::zero()).then(|| sum.map(|s| s / weight))
 }
@@ -97,7 +103,8 @@ pub fn mark_surface<R: Real>(
     unknowns: &mut Unknowns,
     dirichlet: &mut Vec<R>,
 ) {
-    let walls_mirror_fluid = scheme.walls == WallPressure::MirroredFromFluid;
+    let walls_mirror_fluid =
+        scheme.walls == WallPressure::MirroredFromFluid || pairs.has_wall_samples();
     let takes_part = |k: ParticleType| takes_part(scheme, k);
     let deviation2 = c.l0 * c.l0 * <R as Real>::from_f64(SURFACE_CENTROID_DEVIATION.powi(2));
     let half = <R as Real>::from_f64(0.5);

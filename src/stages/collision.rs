@@ -11,6 +11,7 @@ use crate::neighbours::NeighbourList;
 use crate::particles::{ParticleType, Particles};
 use crate::scene::Parameters;
 use crate::scheme::CollisionModel;
+use crate::walls::WallGeometry;
 
 /// How far the collision stage reaches under `model` (m): the scene's collision distance
 /// (textbook) or l0 (dynamic); `None` where the stage does not run (a textbook scene without
@@ -37,13 +38,16 @@ fn share<R: Real>(model: CollisionModel, c: &Coefficients<R>) -> impl Fn(R) -> R
 /// For each fluid `i` and each approaching `j` closer than `reach` ([`reach`]), removes a share
 /// of the normal relative velocity from `i`, using `j`'s velocity from before the pass; then
 /// `x_i += du dt`. The textbook's share is `(1 + e) m_j / (m_i + m_j)` (equal masses here, so
-/// half of `(1 + e)`). `after` is scratch for the new velocities.
+/// half of `(1 + e)`). Against geometry `walls` a particle collides with its mirror image
+/// behind the wall, at twice its distance and with the mirrored normal velocity, so it loses
+/// twice the share of its approach. `after` is scratch for the new velocities.
 pub fn collision<R: Real>(
     particles: &mut Particles<R>,
     list: &NeighbourList,
     c: &Coefficients<R>,
     model: CollisionModel,
     reach: f64,
+    walls: Option<&WallGeometry>,
     after: &mut Vec<[R; 3]>,
 ) {
     let reach2 = <R as Real>::from_f64(reach.powi(2));
@@ -76,6 +80,17 @@ pub fn collision<R: Real>(
                         let lost = share(r) * approach;
                         for k in 0..3 {
                             ui[k] -= lost * n[k];
+                        }
+                    }
+                }
+                if let Some(walls) = walls {
+                    let (distance, n) = walls.distance(&pos[i]);
+                    let gap = distance + distance;
+                    let approach = -(ui[0] * n[0] + ui[1] * n[1] + ui[2] * n[2]);
+                    if gap > R::zero() && gap * gap < reach2 && approach > R::zero() {
+                        let lost = share(gap) * (approach + approach);
+                        for k in 0..3 {
+                            ui[k] += lost * n[k];
                         }
                     }
                 }

@@ -31,7 +31,7 @@ pub fn inverse<R: Real>(m: &Matrix3<R>, min_det: R) -> Option<Matrix3<R>> {
 }
 
 /// `(d/n0) sum_j w r_ij (x) r_ij / r^2` over the density neighbours `include` accepts, and
-/// their count.
+/// their count; geometry walls (their `T`, counted as one neighbour) where it accepts walls.
 pub fn moment<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
@@ -55,6 +55,16 @@ pub fn moment<R: Real>(
             }
         }
         count += 1;
+    }
+    // Geometry walls stand for wall particles.
+    if let Some(wall) = pairs.wall(i).filter(|_| include(ParticleType::Wall)) {
+        let t = wall.sums.moment_matrix();
+        for a in 0..3 {
+            for b in 0..3 {
+                m[a][b] += c.gradient * t[a][b];
+            }
+        }
+        count += usize::from(wall.sums.number_density > R::zero());
     }
     (m, count)
 }

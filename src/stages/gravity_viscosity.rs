@@ -3,15 +3,17 @@
 use super::{fluid_acceleration, norm2, sub, Coefficients};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
+use crate::walls::WallGeometry;
 use crate::weight::weight;
 use mps_kernels::Real;
 
 /// `a_i = g + nu 2d/(lambda n0) sum_j (u_j - u_i) w_ij` for fluid, 0 for everything else.
-/// Walls and dummies are neighbours with `u = 0`.
+/// Walls and dummies are neighbours with `u = 0`; geometry `walls` add `-u_i L(x_i)`.
 pub fn gravity_viscosity<R: Real>(
     particles: &Particles<R>,
     list: &NeighbourList,
     c: &Coefficients<R>,
+    walls: Option<&WallGeometry>,
     acceleration: &mut Vec<[R; 3]>,
 ) {
     let pos = &particles.position;
@@ -31,6 +33,12 @@ pub fn gravity_viscosity<R: Real>(
                 for k in 0..3 {
                     sum[k] += du[k] * w;
                 }
+            }
+        }
+        if let Some(walls) = walls {
+            let l = walls.sample(&pos[i]).sums.laplacian;
+            for k in 0..3 {
+                sum[k] -= vel[i][k] * l;
             }
         }
         for k in 0..3 {

@@ -1,5 +1,6 @@
 //! Step 5a: the particle number density `n_i = sum_j w(r_ij)` over every particle within the
-//! number-density radius, dummies included. Dummies themselves never need one.
+//! number-density radius, dummies included, plus the geometry walls' `N(x_i)`. Dummies
+//! themselves never need one.
 
 use mps_kernels::Real;
 use rayon::prelude::*;
@@ -23,6 +24,9 @@ pub fn number_density<R: Real>(particles: &mut Particles<R>, pairs: &Pairs<R>) {
             if kind[i].has_pressure() {
                 for pair in pairs.density(i) {
                     *n += pair.w;
+                }
+                if let Some(wall) = pairs.wall(i) {
+                    *n += wall.sums.number_density;
                 }
             }
         });

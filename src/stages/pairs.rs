@@ -3,15 +3,18 @@
 //! the number-density radius with `w(r)` at that one. Every stage at these positions (number
 //! density, surface, source, pressure system, gradient, wall pressure) reads them instead of
 //! recomputing distances and weights. Neighbours stay in ascending order, so every sum runs
-//! as it did over the neighbour list.
+//! as it did over the neighbour list. With geometry walls it also holds what the walls give
+//! each fluid particle at these positions (`crate::walls`), which the same stages add.
 
 use mps_kernels::Real;
 
 use super::{norm2, sub, Coefficients};
 use crate::chunked_rows::ChunkedRows;
 use crate::neighbours::Neighbourhood;
-use crate::particles::Particles;
+use crate::particles::{ParticleType, Particles};
+use crate::walls::{WallGeometry, WallSample};
 use crate::weight::weight;
+use rayon::prelude::*;
 
 /// A neighbour `j` and its weight.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -26,17 +29,33 @@ pub struct Pairs<R> {
     laplacian: ChunkedRows<Pair<R>, ()>,
     /// Within the number-density radius, weights at that radius.
     density: ChunkedRows<Pair<R>, ()>,
+    /// Per particle, the geometry walls' sums and distance; empty with wall particles.
+    walls: Vec<WallSample<R>>,
 }
 
 impl<R: Real> Pairs<R> {
     /// Recomputes both sets at the current positions, for the rows of `hood`'s list (which
-    /// must cover the Laplacian radius).
+    /// must cover the Laplacian radius), and the samples of geometry `walls` if given.
     pub fn rebuild(
         &mut self,
         particles: &Particles<R>,
         hood: &Neighbourhood<R>,
         c: &Coefficients<R>,
+        walls: Option<&WallGeometry>,
     ) {
+        self.walls.clear();
+        if let Some(walls) = walls {
+            self.walls
+                .par_extend(particles.position.par_iter().zip(&particles.kind).map(
+                    |(x, &kind)| {
+                        if kind == ParticleType::Fluid {
+                            walls.sample(x)
+                        } else {
+                            WallSample::default()
+                        }
+                    },
+                ));
+        }
         let pos = &particles.position;
         let list = hood.list();
         self.laplacian
@@ -75,6 +94,17 @@ impl<R: Real> Pairs<R> {
     #[inline(always)]
     pub fn density(&self, i: usize) -> &[Pair<R>] {
         self.density.row(i)
+    }
+
+    /// What the geometry walls give `i`; `None` with wall particles.
+    #[inline(always)]
+    pub fn wall(&self, i: usize) -> Option<&WallSample<R>> {
+        self.walls.get(i)
+    }
+
+    /// Whether the walls are geometry (their samples are here).
+    pub fn has_wall_samples(&self) -> bool {
+        !self.walls.is_empty()
     }
 
     /// Neighbour pairs within the Laplacian radius, over all rows.

@@ -83,16 +83,32 @@ pub fn pressure_gradient<R: Real>(
             }
             a
         };
+        // Geometry walls mirror `p_i + rho g . r` (as hydrostatic walls do): with `p_hat`
+        // for `p_hat_i` (and the walls' own), they add `k (p_i - p_hat) D + rho T g`, `k` the
+        // number of `p_i` in the form's difference.
+        let wall = |k: R, p_hat: R, mut a: [R; 3]| {
+            if let Some(wall) = pairs.wall(i) {
+                let t_g = wall.sums.moment_times(&c.gravity);
+                for d in 0..3 {
+                    a[d] += k * (p[i] - p_hat) * wall.sums.gradient[d] + c.density * t_g[d];
+                }
+            }
+            a
+        };
         let a = match scheme.gradient {
             Gradient::Textbook => {
                 let p_hat = neighbours
                     .clone()
                     .fold(p[i], |m, pair| m.min(p[pair.j as usize]));
-                sum(&|j| p[j] - p_hat)
+                wall(R::one(), p_hat, sum(&|j| p[j] - p_hat))
             }
-            Gradient::Cmps => sum(&|j| p[i] + p[j] - minimum[i] - minimum[j]),
+            Gradient::Cmps => wall(
+                R::one() + R::one(),
+                minimum[i],
+                sum(&|j| p[i] + p[j] - minimum[i] - minimum[j]),
+            ),
             Gradient::Corrected => {
-                let a = sum(&|j| p[j] - p[i]);
+                let a = wall(R::zero(), p[i], sum(&|j| p[j] - p[i]));
                 match corrections.matrix(i) {
                     Some(m) => {
                         std::array::from_fn(|r| m[r][0] * a[0] + m[r][1] * a[1] + m[r][2] * a[2])

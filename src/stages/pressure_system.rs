@@ -6,7 +6,8 @@
 //! a given pressure `p_s`: they add to the diagonal and `a_ij p_s` to the right-hand side.
 //! With solved walls (textbook) dummies are not neighbours; with hydrostatic walls, wall and
 //! dummy neighbours carry `p_j = p_i + rho g . r_ij` (a Neumann condition), which moves
-//! `rho a_ij g . r_ij` to the right-hand side and nothing to the matrix. Only unknown
+//! `rho a_ij g . r_ij` to the right-hand side and nothing to the matrix; geometry walls do
+//! the same through their sums (`rho coef g . G(x_i)`, `crate::walls`). Only unknown
 //! neighbours take a slot. The couplings are computed once, in parallel
 //! ([`LaplacianRows::rebuild`]); they give the exact row capacities and the graph of the
 //! connectivity check, and are then written into any matrix format through the kernel
@@ -195,6 +196,16 @@ impl<R: Real> LaplacianRows<R> {
                     let d = sub(&pos[j], &pos[i]);
                     datum.boundary += coefficient(pair.w) * c.density * dot(&c.gravity, &d);
                 }
+            }
+            if let Some(wall) = pairs.wall(i) {
+                // Geometry walls mirror the row's pressure as hydrostatic walls do.
+                let (offset, coefficient) = match scheme.laplacian {
+                    Laplacian::Textbook => (&wall.sums.laplacian_offset, c.laplacian.textbook),
+                    Laplacian::HigherOrder => {
+                        (&wall.sums.higher_order_offset, c.laplacian.higher_order)
+                    }
+                };
+                datum.boundary += coefficient * c.density * dot(&c.gravity, offset);
             }
             datum.diagonal += c.laplacian.compressibility;
             datum

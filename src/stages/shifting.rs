@@ -1,7 +1,7 @@
 //! Particle shifting (Fickian, with a constant diffusion as in Lind et al. 2012, in MPS form):
 //! each fluid particle moves by `dr_i = -D <grad C>_i`, `D = A l0^2`,
 //! `<grad C>_i = (d/n0) sum_j r_ij w / r^2` over all neighbours within the number-density
-//! radius, i.e. away from where its neighbours crowd. A constant D (not one proportional to
+//! radius (geometry walls' `D` included), i.e. away from where its neighbours crowd. A constant D (not one proportional to
 //! `|u| dt`, Xu et al. 2009) also regularises water at rest, where the noise starts.
 //! Free-surface particles are not shifted: there the gradient is the surface normal, and a
 //! shift along it would move the surface itself (Khayyer, Gotoh & Shimizu 2017 keep only the
@@ -45,6 +45,11 @@ pub fn shift<R: Real>(
                 let f = c.gradient * pair.w / norm2(&d);
                 for k in 0..3 {
                     grad[k] += f * d[k];
+                }
+            }
+            if let Some(wall) = pairs.wall(i) {
+                for (g, d) in grad.iter_mut().zip(&wall.sums.gradient) {
+                    *g += c.gradient * *d;
                 }
             }
             let mut d = grad.map(|g| -c.shifting * g);

@@ -11,9 +11,11 @@
 //!   `beta_i (n^k - n0) / (n0 dt^2)`, `alpha_i = |n^k - n0| / n0`,
 //!   `beta_i = |dt (Dn/Dt)^k / n0|`, from the last step's number density and rate.
 //!
-//! Velocity terms see walls and dummies at rest, or leave them out
+//! Velocity terms see walls and dummies (or geometry walls, through their sums `E` and `D`)
+//! at rest, or leave them out
 //! ([`crate::scheme::WallVelocity`]; with hydrostatic walls, also where the fluid makes less
-//! than [`MIN_FLUID_SHARE`] of a particle's number density).
+//! than [`MIN_FLUID_SHARE`] of a particle's number density; geometry walls are treated as
+//! hydrostatic ones).
 
 use mps_kernels::grow::Grow;
 use mps_kernels::Real;
@@ -41,8 +43,10 @@ fn moves_with_source<R: Real>(
     scheme: &Scheme,
     i: usize,
 ) -> impl Fn(ParticleType) -> bool {
+    let walls_mirror_fluid =
+        scheme.walls == WallPressure::MirroredFromFluid || pairs.has_wall_samples();
     let walls_at_rest = scheme.wall_velocity == WallVelocity::Rest
-        && (scheme.walls != WallPressure::MirroredFromFluid || well_coupled(particles, pairs, i));
+        && (!walls_mirror_fluid || well_coupled(particles, pairs, i));
     move |kind| kind == ParticleType::Fluid || (walls_at_rest && kind != ParticleType::Escaped)
 }
 
@@ -78,6 +82,10 @@ pub fn density_rate<R: Real>(
         let u = sub(&vel[j], &vel[i]);
         rate -= c.number_density.radius / (r2 * r2.sqrt()) * dot(&d, &u);
     }
+    if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
+        // Walls at rest: `u_ij = -u_i`.
+        rate += c.number_density.radius * dot(&wall.sums.rate, &vel[i]);
+    }
     rate
 }
 
@@ -105,6 +113,13 @@ fn divergence<R: Real>(
         for a in 0..3 {
             for b in 0..3 {
                 m[a][b] += u[a] * d[b] * f;
+            }
+        }
+    }
+    if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
+        for (row, &u) in m.iter_mut().zip(&vel[i]) {
+            for (entry, &d) in row.iter_mut().zip(&wall.sums.gradient) {
+                *entry -= u * d;
             }
         }
     }

@@ -35,7 +35,7 @@ fn system() -> System {
     hood.rebuild(&mut particles);
     let c = Coefficients::new(&scene.parameters, &scene.constants);
     let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c);
+    pairs.rebuild(&particles, &hood, &c, None);
     number_density::number_density(&mut particles, &pairs);
     let scheme = Scheme::TEXTBOOK;
     let mut dirichlet = Vec::new();

@@ -59,7 +59,7 @@ fn block(
         .position(|p| *p == at([CENTRE; 3]))
         .unwrap();
     let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c);
+    pairs.rebuild(&particles, &hood, &c, None);
     number_density(&mut particles, &pairs);
     (particles, pairs, c, i)
 }

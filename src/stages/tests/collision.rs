@@ -41,6 +41,7 @@ fn collide(model: CollisionModel, distance: f64, speed: f64) -> [[f64; 3]; 2] {
         &c,
         model,
         reach,
+        None,
         &mut Vec::new(),
     );
     [particles.velocity[0], particles.velocity[1]]

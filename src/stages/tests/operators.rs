@@ -70,7 +70,7 @@ fn lattice(jitter: f64) -> Lattice {
     );
     hood.rebuild(&mut particles);
     let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c);
+    pairs.rebuild(&particles, &hood, &c, None);
     let reach = parameters.laplacian_radius() + jitter * L0 * 2.0;
     let middle = (0..particles.len())
         .filter(|&i| {

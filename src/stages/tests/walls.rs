@@ -1,0 +1,114 @@
+//! Geometry walls at rest on the lattice give every fluid particle what hydrostatic wall
+//! particles give it: the same number density, free surface, Laplacian row (its couplings
+//! and its Neumann part) and corrective moment, to rounding (the sums run in another order).
+
+use std::collections::HashMap;
+
+use approx::assert_relative_eq;
+
+use crate::neighbours::{Neighbourhood, Rows};
+use crate::particles::{ParticleType, Particles};
+use crate::scene::{Scene, SceneDescription};
+use crate::scheme::{Preset, Scheme};
+use crate::stages::boundary::Unknowns;
+use crate::stages::corrective::moment;
+use crate::stages::pairs::Pairs;
+use crate::stages::pressure_system::LaplacianRows;
+use crate::stages::{number_density, Coefficients};
+use crate::walls::{WallGeometry, WallModel};
+
+/// Per fluid particle (by its lattice point; ids differ between the models): number density, surface flag, row boundary term, coupling count,
+/// and the corrective moment.
+type Fingerprint = HashMap<[i64; 3], (f64, bool, f64, usize, [[f64; 3]; 3])>;
+
+fn fingerprint(model: WallModel) -> Fingerprint {
+    let mut d = SceneDescription::load("dam-break-obstacle").expect("a built-in scene");
+    d.particles.spacing = 0.05;
+    d.mps.scheme = Some(Preset::Improved);
+    d.mps.wall_model = Some(model);
+    let scene = Scene::new(d).expect("a valid scene");
+    let scheme = Scheme::IMPROVED;
+    let p = &scene.parameters;
+    let walls = scene
+        .walls
+        .as_ref()
+        .map(|shape| WallGeometry::new(shape, p));
+    let mut particles = Particles::<f64>::from_initial(&scene.particles);
+    let mut hood = Neighbourhood::new(
+        scene.domain,
+        p.laplacian_radius() + 0.5 * p.l0,
+        Default::default(),
+        Rows::PressureParticles,
+    );
+    hood.rebuild(&mut particles);
+    let c = Coefficients::new(p, &scene.constants);
+    let mut pairs = Pairs::default();
+    pairs.rebuild(&particles, &hood, &c, walls.as_ref());
+    number_density::number_density(&mut particles, &pairs);
+    let (mut unknowns, mut dirichlet) = (Unknowns::default(), Vec::new());
+    super::classify(
+        &particles,
+        &pairs,
+        &c,
+        &scheme,
+        &mut unknowns,
+        &mut dirichlet,
+    );
+    let mut rows = LaplacianRows::default();
+    rows.rebuild(&particles, &pairs, &unknowns, &dirichlet, &c, &scheme);
+    particles
+        .indices_of(ParticleType::Fluid)
+        .map(|i| {
+            let (boundary, couplings) = match unknowns.row_of[i] {
+                super::super::boundary::NO_ROW => (0.0, 0),
+                row => (rows.boundary(row as usize), rows.row(row as usize).len()),
+            };
+            let (m, _) = moment(&particles, &pairs, &c, i, |k| k != ParticleType::Escaped);
+            let entry = (
+                particles.number_density[i],
+                unknowns.surface[i],
+                boundary,
+                couplings,
+                m,
+            );
+            (
+                particles.position[i].map(|x| (x / p.l0).round() as i64),
+                entry,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn at_rest_geometry_walls_give_the_fluid_what_wall_particles_give_it() {
+    let (particles, geometry) = (
+        fingerprint(WallModel::Particles),
+        fingerprint(WallModel::Geometry),
+    );
+    assert_eq!(particles.len(), geometry.len());
+    let boundary_scale = particles.values().fold(0.0_f64, |m, e| m.max(e.2.abs()));
+    assert!(boundary_scale > 0.0, "the walls add a Neumann term");
+    for (id, a) in &particles {
+        let b = &geometry[id];
+        assert_relative_eq!(a.0, b.0, max_relative = 1e-6);
+        assert_eq!(
+            (a.1, a.3),
+            (b.1, b.3),
+            "particle at {id:?}: surface, couplings"
+        );
+        assert!(
+            (a.2 - b.2).abs() <= 1e-6 * boundary_scale,
+            "particle at {id:?}: boundary {} against {}",
+            a.2,
+            b.2
+        );
+        for r in 0..3 {
+            for k in 0..3 {
+                assert!(
+                    (a.4[r][k] - b.4[r][k]).abs() <= 1e-6,
+                    "particle at {id:?}: moment"
+                );
+            }
+        }
+    }
+}

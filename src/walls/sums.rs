@@ -1,0 +1,330 @@
+//! The walls' contribution to the operators (docs/walls.md): sums over the virtual wall
+//! points within reach of a fluid particle, summed directly at its position from the points
+//! binned once per run. These are exactly the sums that wall and dummy particles at the same
+//! lattice points would give, at any position; interpolating them from a grid instead made
+//! still water move (docs/walls.md).
+
+use mps_kernels::Real;
+
+use crate::weight::weight;
+
+/// The sums over the virtual wall points `v` within reach of a position `x`, `r = v - x`
+/// (`w_d`, `w_l`: the weights at the number-density and Laplacian radii).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallSums<T = f64> {
+    /// `N = sum w_d(|r|)`: the walls' part of the number density.
+    pub number_density: T,
+    /// `D = sum w_d r / |r|^2`: the divergence, density rate and shifting terms.
+    pub gradient: [T; 3],
+    /// `T = sum w_d r (x) r / |r|^2` (xx, xy, xz, yy, yz, zz): the corrective matrix and the
+    /// mirrored pressure gradient.
+    pub moment: [T; 6],
+    /// `E = sum_{|r| < r_d} r / |r|^3`: the HS density rate's term.
+    pub rate: [T; 3],
+    /// `L = sum w_l(|r|)`: the viscosity's no-slip term.
+    pub laplacian: T,
+    /// `G = sum w_l r`: the Neumann term of the textbook Laplacian's row.
+    pub laplacian_offset: [T; 3],
+    /// `G_hl = sum (w_l + 1)^3 r`: the Neumann term of the higher-order Laplacian's row.
+    pub higher_order_offset: [T; 3],
+    /// `C = sum w_d r`: the neighbourhood's centroid.
+    pub offset: [T; 3],
+}
+
+/// The values of [`WallSums`], in order.
+const VALUES: usize = 23;
+
+impl WallSums {
+    /// The sums at `x` over `points`, directly (the reference the grid is checked against).
+    pub fn at(
+        x: [f64; 3],
+        points: &[[f64; 3]],
+        density_radius: f64,
+        laplacian_radius: f64,
+    ) -> Self {
+        let mut values = [0.0; VALUES];
+        for v in points {
+            add(&mut values, x, *v, density_radius, laplacian_radius);
+        }
+        Self::from_values(&values)
+    }
+
+    fn from_values(v: &[f64; VALUES]) -> Self {
+        let three = |k: usize| [v[k], v[k + 1], v[k + 2]];
+        WallSums {
+            number_density: v[0],
+            gradient: three(1),
+            moment: [v[4], v[5], v[6], v[7], v[8], v[9]],
+            rate: three(10),
+            laplacian: v[13],
+            laplacian_offset: three(14),
+            higher_order_offset: three(17),
+            offset: three(20),
+        }
+    }
+
+    /// The same sums in the working precision.
+    pub fn cast<R: Real>(&self) -> WallSums<R> {
+        let r = <R as Real>::from_f64;
+        WallSums {
+            number_density: r(self.number_density),
+            gradient: self.gradient.map(r),
+            moment: self.moment.map(r),
+            rate: self.rate.map(r),
+            laplacian: r(self.laplacian),
+            laplacian_offset: self.laplacian_offset.map(r),
+            higher_order_offset: self.higher_order_offset.map(r),
+            offset: self.offset.map(r),
+        }
+    }
+}
+
+impl<R: Real> WallSums<R> {
+    /// `T v`, the symmetric moment applied to `v`.
+    pub fn moment_times(&self, v: &[R; 3]) -> [R; 3] {
+        let t = &self.moment;
+        [
+            t[0] * v[0] + t[1] * v[1] + t[2] * v[2],
+            t[1] * v[0] + t[3] * v[1] + t[4] * v[2],
+            t[2] * v[0] + t[4] * v[1] + t[5] * v[2],
+        ]
+    }
+
+    /// The moment as a full matrix.
+    pub fn moment_matrix(&self) -> [[R; 3]; 3] {
+        let t = &self.moment;
+        [[t[0], t[1], t[2]], [t[1], t[3], t[4]], [t[2], t[4], t[5]]]
+    }
+}
+
+/// Adds the terms of virtual point `v` seen from `x` to `values`.
+#[inline]
+fn add(
+    values: &mut [f64; VALUES],
+    x: [f64; 3],
+    v: [f64; 3],
+    density_radius: f64,
+    laplacian_radius: f64,
+) {
+    let r = [v[0] - x[0], v[1] - x[1], v[2] - x[2]];
+    let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    if r2 >= laplacian_radius * laplacian_radius || r2 == 0.0 {
+        return;
+    }
+    let distance = r2.sqrt();
+    let w_l = weight(distance, laplacian_radius);
+    values[13] += w_l;
+    let cube = (w_l + 1.0).powi(3);
+    for k in 0..3 {
+        values[14 + k] += w_l * r[k];
+        values[17 + k] += cube * r[k];
+    }
+    let w_d = weight(distance, density_radius);
+    if w_d == 0.0 {
+        return;
+    }
+    values[0] += w_d;
+    let scaled = w_d / r2;
+    let inverse_cube = 1.0 / (r2 * distance);
+    for k in 0..3 {
+        values[1 + k] += scaled * r[k];
+        values[10 + k] += inverse_cube * r[k];
+        values[20 + k] += w_d * r[k];
+    }
+    let upper = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+    for (m, (a, b)) in upper.into_iter().enumerate() {
+        values[4 + m] += scaled * r[a] * r[b];
+    }
+}
+
+/// The virtual wall points, binned in cubes of the Laplacian radius to find those within it,
+/// and the radii of the sums over them.
+pub struct WallPoints {
+    origin: [f64; 3],
+    size: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    points: Vec<[f64; 3]>,
+    density_radius: f64,
+    laplacian_radius: f64,
+}
+
+impl WallPoints {
+    pub fn new(points: &[[f64; 3]], density_radius: f64, laplacian_radius: f64) -> Self {
+        let size = laplacian_radius;
+        let lo = points.iter().fold([f64::INFINITY; 3], |m, p| {
+            std::array::from_fn(|k| m[k].min(p[k]))
+        });
+        let hi = points.iter().fold([f64::NEG_INFINITY; 3], |m, p| {
+            std::array::from_fn(|k| m[k].max(p[k]))
+        });
+        let origin = if points.is_empty() { [0.0; 3] } else { lo };
+        let dims: [usize; 3] = std::array::from_fn(|k| {
+            if points.is_empty() {
+                1
+            } else {
+                ((hi[k] - lo[k]) / size).floor() as usize + 1
+            }
+        });
+        let bin_of = |p: &[f64; 3]| {
+            let c: [usize; 3] =
+                std::array::from_fn(|k| (((p[k] - origin[k]) / size) as usize).min(dims[k] - 1));
+            (c[0] * dims[1] + c[1]) * dims[2] + c[2]
+        };
+        let mut start = vec![0u32; dims[0] * dims[1] * dims[2] + 1];
+        for p in points {
+            start[bin_of(p) + 1] += 1;
+        }
+        for b in 1..start.len() {
+            start[b] += start[b - 1];
+        }
+        let mut fill = start.clone();
+        let mut sorted = vec![[0.0; 3]; points.len()];
+        for p in points {
+            let b = bin_of(p);
+            sorted[fill[b] as usize] = *p;
+            fill[b] += 1;
+        }
+        WallPoints {
+            origin,
+            size,
+            dims,
+            start,
+            points: sorted,
+            density_radius,
+            laplacian_radius,
+        }
+    }
+
+    /// The sums at `x` over the points within the Laplacian radius.
+    pub fn sums(&self, x: [f64; 3]) -> WallSums {
+        let mut values = [0.0; VALUES];
+        self.for_each_near(x, |v| {
+            add(
+                &mut values,
+                x,
+                v,
+                self.density_radius,
+                self.laplacian_radius,
+            )
+        });
+        WallSums::from_values(&values)
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Calls `f` with every point in the bins around `x` (a superset of those within `size`).
+    fn for_each_near(&self, x: [f64; 3], mut f: impl FnMut([f64; 3])) {
+        let c: [i64; 3] =
+            std::array::from_fn(|k| ((x[k] - self.origin[k]) / self.size).floor() as i64);
+        let range = |k: usize| (c[k] - 1).max(0)..=(c[k] + 1).min(self.dims[k] as i64 - 1);
+        for i in range(0) {
+            for j in range(1) {
+                for l in range(2) {
+                    let b = (i as usize * self.dims[1] + j as usize) * self.dims[2] + l as usize;
+                    for p in &self.points[self.start[b] as usize..self.start[b + 1] as usize] {
+                        f(*p);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const L0: f64 = 0.01;
+    const RD: f64 = 2.1 * L0;
+    const RL: f64 = 3.1 * L0;
+
+    /// A floor: four layers of lattice points below `y = 0` (the wall face at `-l0 / 2`)
+    /// over `[-4 l0, 14 l0)^2`, as the particle model's wall and dummy layers.
+    fn floor() -> Vec<[f64; 3]> {
+        let mut points = Vec::new();
+        for i in -4..14 {
+            for j in 1..=4 {
+                for k in -4..14 {
+                    points.push([i as f64 * L0, -(j as f64) * L0, k as f64 * L0]);
+                }
+            }
+        }
+        points
+    }
+
+    fn values(s: &WallSums) -> Vec<f64> {
+        let mut v = vec![s.number_density, s.laplacian];
+        for part in [
+            &s.gradient[..],
+            &s.moment,
+            &s.rate,
+            &s.laplacian_offset,
+            &s.higher_order_offset,
+            &s.offset,
+        ] {
+            v.extend_from_slice(part);
+        }
+        v
+    }
+
+    #[test]
+    fn the_binned_sums_are_the_sums_over_every_point() {
+        let (points, mut seed) = (floor(), 12345_u64);
+        let binned = WallPoints::new(&points, RD, RL);
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            let x = [
+                10.0 * L0 * next(),
+                4.0 * L0 * next() - 0.5 * L0,
+                10.0 * L0 * next(),
+            ];
+            // Equal but for the order of the sums.
+            let (a, b) = (binned.sums(x), WallSums::at(x, &points, RD, RL));
+            for (a, b) in values(&a).into_iter().zip(values(&b)) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                    "{x:?}: {a} against {b}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn beyond_the_laplacian_radius_every_sum_is_zero() {
+        let x = [5.0 * L0, 3.5 * L0, 5.0 * L0];
+        assert_eq!(
+            WallPoints::new(&floor(), RD, RL).sums(x),
+            WallSums::default()
+        );
+    }
+
+    #[test]
+    fn a_plane_wall_pulls_straight_down() {
+        // Above the middle of a symmetric floor the sums' tangential parts cancel.
+        let x = [5.0 * L0, 0.7 * L0, 5.0 * L0];
+        let s = WallSums::at(x, &floor(), RD, RL);
+        assert!(s.gradient[1] < 0.0 && s.offset[1] < 0.0 && s.laplacian_offset[1] < 0.0);
+        assert!(s.rate[1] < 0.0 && s.higher_order_offset[1] < 0.0);
+        for v in [
+            s.gradient[0],
+            s.gradient[2],
+            s.offset[0],
+            s.offset[2],
+            s.rate[0],
+        ] {
+            assert!(v.abs() < 1e-9 * s.gradient[1].abs().max(1.0), "{v}");
+        }
+    }
+}
