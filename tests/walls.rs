@@ -107,3 +107,42 @@ fn no_fluid_particle_is_ever_inside_a_wall() {
         }
     }
 }
+
+#[test]
+fn a_probe_on_the_obstacle_reads_the_impact_under_either_wall_model() {
+    // A pressure probe at the middle of the obstacle's upstream face, 1.5 spacings above the
+    // floor. The surge reaches it at about 2 m/s: both wall models must show an impact of the
+    // order of rho U^2 (4 kPa), not the dry zero before it, and agree within a factor of two.
+    let peak = |model: WallModel| {
+        let mut d = SceneDescription::load("dam-break-obstacle").unwrap();
+        let l0 = 0.05;
+        d.particles.spacing = l0;
+        d.mps.scheme = Some(Preset::Improved);
+        d.mps.wall_model = Some(model);
+        // The obstacle's face: its points' cubes end half a spacing before its lattice points.
+        let face = d.obstacles[0].min[0] + 0.5 * l0;
+        d.probes = vec![mps::scene::description::ProbeSpec {
+            name: "obstacle".into(),
+            kind: "pressure".into(),
+            at: vec![face, 1.5 * l0, 0.15],
+        }];
+        let mut runner = common::runner(Scene::new(d).unwrap(), common::default_settings());
+        let (mut peak, mut before) = (0.0_f64, 0.0_f64);
+        while runner.time() < 0.8 {
+            runner.step().expect("the run goes on");
+            let p = runner.probe_values()[0];
+            if runner.time() < 0.15 {
+                before = before.max(p.abs());
+            }
+            peak = peak.max(p);
+        }
+        (before, peak)
+    };
+    let (before_p, particles) = peak(WallModel::Particles);
+    let (before_g, geometry) = peak(WallModel::Geometry);
+    assert_eq!((before_p, before_g), (0.0, 0.0), "the probe is dry before the surge");
+    for p in [particles, geometry] {
+        assert!((1_000.0..50_000.0).contains(&p), "{particles} {geometry}");
+    }
+    assert!(geometry / particles < 2.0 && particles / geometry < 2.0);
+}
