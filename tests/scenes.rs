@@ -287,6 +287,7 @@ fn every_choice_reads_and_writes_by_the_name_the_docs_give() {
     names_round_trip::<Regularisation>(Regularisation::NAMES);
     names_round_trip::<SurfacePressure>(SurfacePressure::NAMES);
     names_round_trip::<CollisionModel>(CollisionModel::NAMES);
+    names_round_trip::<mps::walls::WallModel>(mps::walls::WallModel::NAMES);
     names_round_trip::<mps_kernels::Precision>(&mps_kernels::Precision::NAMES);
     names_round_trip::<mps_kernels::SolverKind>(&mps_kernels::SolverKind::NAMES);
 }

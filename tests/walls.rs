@@ -120,7 +120,7 @@ fn a_probe_on_the_obstacle_reads_the_impact_under_either_wall_model() {
         d.mps.scheme = Some(Preset::Improved);
         d.mps.wall_model = Some(model);
         // The obstacle's face: its points' cubes end half a spacing before its lattice points.
-        let face = d.obstacles[0].min[0] + 0.5 * l0;
+        let face = d.obstacles[0].min.unwrap()[0] + 0.5 * l0;
         d.probes = vec![mps::scene::description::ProbeSpec {
             name: "obstacle".into(),
             kind: "pressure".into(),
@@ -140,7 +140,11 @@ fn a_probe_on_the_obstacle_reads_the_impact_under_either_wall_model() {
     };
     let (before_p, particles) = peak(WallModel::Particles);
     let (before_g, geometry) = peak(WallModel::Geometry);
-    assert_eq!((before_p, before_g), (0.0, 0.0), "the probe is dry before the surge");
+    assert_eq!(
+        (before_p, before_g),
+        (0.0, 0.0),
+        "the probe is dry before the surge"
+    );
     for p in [particles, geometry] {
         assert!((1_000.0..50_000.0).contains(&p), "{particles} {geometry}");
     }

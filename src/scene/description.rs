@@ -29,9 +29,10 @@ pub struct SceneDescription {
     pub fluid: Fluid,
     pub mps: Mps,
     pub tank: Tank,
-    /// Solid boxes inside the tank: two wall layers at their faces, two dummy layers inside.
+    /// Solids inside the tank, boxes or meshes: two wall layers at their faces, two dummy
+    /// layers inside.
     #[serde(default, rename = "obstacle", skip_serializing_if = "Vec::is_empty")]
-    pub obstacles: Vec<Block>,
+    pub obstacles: Vec<Obstacle>,
     /// Boxes filled with fluid at rest.
     #[serde(default, rename = "fluid_box", skip_serializing_if = "Vec::is_empty")]
     pub fluid_boxes: Vec<Block>,
@@ -206,6 +207,43 @@ pub struct Block {
     pub max: [f64; 3],
 }
 
+/// An `[[obstacle]]`: a box (`min`, `max`), or a closed triangle mesh from an STL file
+/// (`mesh`, relative to the scene file) scaled by `scale` about the origin, then moved by
+/// `offset`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<[f64; 3]>,
+}
+
+impl Obstacle {
+    /// A box obstacle.
+    pub fn cuboid(min: [f64; 3], max: [f64; 3]) -> Self {
+        Obstacle {
+            min: Some(min),
+            max: Some(max),
+            ..Obstacle::default()
+        }
+    }
+
+    /// Its box, if it is one.
+    pub fn as_box(&self) -> Option<Block> {
+        Some(Block {
+            min: self.min?,
+            max: self.max?,
+        })
+    }
+}
+
 /// `[mps] mixed_relaxation` when the scene leaves it out (docs/schemes.md says why).
 pub const MIXED_RELAXATION: f64 = 0.1;
 /// `[mps] shifting_coefficient` when the scene leaves it out.
@@ -270,7 +308,20 @@ impl SceneDescription {
                 SCENE_NAMES.join(", ")
             )))?,
         };
-        SceneDescription::from_toml(&text).map_err(Error::scene(name_or_path))
+        let mut d = SceneDescription::from_toml(&text).map_err(Error::scene(name_or_path))?;
+        // Mesh files are named relative to the scene file; the description keeps them
+        // relative to the working directory, so that a record of it (a checkpoint) finds them.
+        if builtin(name_or_path).is_none() {
+            let directory = std::path::Path::new(name_or_path).parent();
+            for o in &mut d.obstacles {
+                if let (Some(mesh), Some(directory)) = (&mut o.mesh, directory) {
+                    if std::path::Path::new(mesh.as_str()).is_relative() {
+                        *mesh = directory.join(&*mesh).to_string_lossy().into_owned();
+                    }
+                }
+            }
+        }
+        Ok(d)
     }
 
     /// A fixed step `dt` (`Some`) or the scene's stepping (`None`), and the Courant number

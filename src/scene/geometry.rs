@@ -2,9 +2,9 @@
 //! box by box with the textbook's rules and EPS margins (later rules override earlier ones).
 
 use super::aabb::Aabb;
-use super::description::{Block, SceneDescription};
+use super::description::{Block, Obstacle, SceneDescription};
 use crate::particles::{InitialParticle, ParticleType};
-use crate::walls::{Cuboid, Solid, WallShape};
+use crate::walls::{Cuboid, Mesh, Solid, WallShape};
 
 /// Wall layers, and wall + dummy layers, around the tank and at the faces of obstacles.
 const WALL_LAYERS: f64 = 2.0;
@@ -19,8 +19,15 @@ pub fn interior_points(lo: f64, hi: f64, l0: f64) -> f64 {
     ((hi - lo) / l0 + 0.01).floor()
 }
 
-/// Lattice points of the tank's bounding box (walls included), classified.
-pub fn particles(scene: &SceneDescription, l0: f64) -> Vec<InitialParticle> {
+/// Lattice points of the tank's bounding box (walls included), classified. `meshes[i]` is
+/// obstacle i's mesh, if it is one: its lattice points within two spacings of its surface
+/// are walls, the next two dummies, as at a box's faces; fluid boxes get no particle inside
+/// it or within half a spacing of it, where a box's faces keep their fluid too.
+pub fn particles(
+    scene: &SceneDescription,
+    l0: f64,
+    meshes: &[Option<Mesh>],
+) -> Vec<InitialParticle> {
     let eps = 0.01 * l0;
     // Half-open interval (lo, hi] with the textbook's margins.
     let within = |v: f64, lo: f64, hi: f64| v > lo + eps && v <= hi + eps;
@@ -63,7 +70,8 @@ pub fn particles(scene: &SceneDescription, l0: f64) -> Vec<InitialParticle> {
                 if within(p[0], lo[0], hi[0]) && p[1] > lo[1] + eps && within(p[2], lo[2], hi[2]) {
                     kind = None;
                 }
-                for b in &scene.obstacles {
+                for b in scene.obstacles.iter().filter_map(Obstacle::as_box) {
+                    let b = &b;
                     if inside_block(&p, b, 0.0) {
                         kind = if !inside_block(&p, b, WALL_LAYERS * l0) {
                             Some(ParticleType::Wall)
@@ -74,12 +82,26 @@ pub fn particles(scene: &SceneDescription, l0: f64) -> Vec<InitialParticle> {
                         };
                     }
                 }
+                for mesh in meshes.iter().flatten() {
+                    match mesh.distance(p, SOLID_LAYERS * l0) {
+                        Some((d, _)) if d < -WALL_LAYERS * l0 => kind = Some(ParticleType::Dummy),
+                        Some((d, _)) if d < 0.0 => kind = Some(ParticleType::Wall),
+                        _ => {}
+                    }
+                }
+                let beside_mesh = || {
+                    meshes
+                        .iter()
+                        .flatten()
+                        .any(|m| m.distance(p, 0.5 * l0).is_some() || m.contains(p))
+                };
                 // The textbook's water test is strict at the top.
                 for b in &scene.fluid_boxes {
                     if within(p[0], b.min[0], b.max[0])
                         && p[1] > b.min[1] + eps
                         && p[1] < b.max[1] + eps
                         && within(p[2], b.min[2], b.max[2])
+                        && !beside_mesh()
                     {
                         kind = Some(ParticleType::Fluid);
                     }
@@ -101,6 +123,7 @@ pub fn wall_shape(
     scene: &SceneDescription,
     l0: f64,
     particles: Vec<InitialParticle>,
+    meshes: &[Option<Mesh>],
 ) -> (Vec<InitialParticle>, WallShape) {
     let (lo, hi) = (scene.tank.min, scene.tank.max);
     let (half, solid) = (0.5 * l0, SOLID_LAYERS * l0);
@@ -117,11 +140,13 @@ pub fn wall_shape(
         obstacles: scene
             .obstacles
             .iter()
+            .filter_map(Obstacle::as_box)
             .map(|b| Cuboid {
                 min: shift(b.min),
                 max: shift(b.max),
             })
             .collect(),
+        meshes: meshes.iter().flatten().cloned().collect(),
     };
     let (fluid, walls): (Vec<_>, Vec<_>) = particles
         .into_iter()
@@ -136,6 +161,32 @@ pub fn wall_shape(
         anchor: lo,
     };
     (fluid, shape)
+}
+
+/// The signed distance of `mesh`'s deepest lattice point (the lattice anchored at the tank's
+/// corner, spacing `l0`): how thick the lattice sees it.
+pub fn deepest_point(scene: &SceneDescription, l0: f64, mesh: &Mesh) -> f64 {
+    let anchor = scene.tank.min;
+    let [lo, hi] = mesh.bounds;
+    let range = |k: usize| {
+        ((lo[k] - anchor[k]) / l0).floor() as i64..=((hi[k] - anchor[k]) / l0).ceil() as i64
+    };
+    let mut deepest = f64::INFINITY;
+    for i in range(0) {
+        for j in range(1) {
+            for k in range(2) {
+                let p = [
+                    anchor[0] + i as f64 * l0,
+                    anchor[1] + j as f64 * l0,
+                    anchor[2] + k as f64 * l0,
+                ];
+                if let Some((d, _)) = mesh.distance(p, f64::MAX) {
+                    deepest = deepest.min(d);
+                }
+            }
+        }
+    }
+    deepest
 }
 
 /// The domain box: the walls plus a margin, and the headroom above the rim.
@@ -170,7 +221,8 @@ pub fn estimated_particles(scene: &SceneDescription, l0: f64) -> f64 {
     let blocks: f64 = scene
         .obstacles
         .iter()
-        .chain(&scene.fluid_boxes)
+        .filter_map(Obstacle::as_box)
+        .chain(scene.fluid_boxes.iter().copied())
         .map(|b| volume(b.min, b.max))
         .sum();
     (outer - volume(lo, hi) + blocks) / cell

@@ -26,7 +26,7 @@ pub use validate::{available_memory, validate, BYTES_PER_PARTICLE};
 use crate::error::{Error, SceneError};
 use crate::particles::ParticleType;
 use crate::scheme::{Preset, Scheme};
-use crate::walls::{WallModel, WallShape};
+use crate::walls::{Mesh, WallModel, WallShape};
 
 /// A complete initial condition.
 #[derive(Clone, Debug)]
@@ -70,11 +70,21 @@ impl Scene {
             mirror: (description.mps.wall_model == Some(WallModel::Geometry))
                 .then(|| parameters.gravity.map(|g| g * parameters.density)),
         };
-        let mut particles = geometry::particles(&description, l0);
+        let meshes = load_meshes(&description)?;
+        let deepest: Vec<f64> = meshes
+            .iter()
+            .map(|m| {
+                m.as_ref().map_or(f64::NEG_INFINITY, |m| {
+                    geometry::deepest_point(&description, l0, m)
+                })
+            })
+            .collect();
+        validate::meshes(&description, &meshes, &deepest)?;
+        let mut particles = geometry::particles(&description, l0, &meshes);
         let walls = match description.mps.wall_model.unwrap_or(WallModel::Particles) {
             WallModel::Particles => None,
             WallModel::Geometry => {
-                let (fluid, shape) = geometry::wall_shape(&description, l0, particles);
+                let (fluid, shape) = geometry::wall_shape(&description, l0, particles, &meshes);
                 particles = fluid;
                 Some(shape)
             }
@@ -142,4 +152,22 @@ impl Scene {
     pub fn count(&self, kind: ParticleType) -> usize {
         self.particles.iter().filter(|p| p.kind == kind).count()
     }
+}
+
+/// The mesh of every obstacle that has one, scaled and moved.
+fn load_meshes(d: &SceneDescription) -> Result<Vec<Option<Mesh>>, SceneError> {
+    d.obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            o.mesh
+                .as_ref()
+                .map(|file| {
+                    let (scale, offset) = (o.scale.unwrap_or(1.0), o.offset.unwrap_or([0.0; 3]));
+                    Mesh::load(std::path::Path::new(file), scale, offset)
+                        .map_err(|e| SceneError::Invalid(format!("obstacle[{i}]: {e}")))
+                })
+                .transpose()
+        })
+        .collect()
 }

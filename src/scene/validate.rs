@@ -4,6 +4,7 @@
 use super::description::{Block, SceneDescription};
 use super::geometry::estimated_particles;
 use crate::error::SceneError;
+use crate::walls::Mesh;
 
 /// Bytes per particle of a run, measured at 357,120 particles (0.90 GB peak), rounded up.
 pub const BYTES_PER_PARTICLE: f64 = 3_000.0;
@@ -159,11 +160,30 @@ pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), 
         }
     }
     let eps = 0.01 * l0;
-    for (i, b) in scene.obstacles.iter().enumerate() {
+    for (i, o) in scene.obstacles.iter().enumerate() {
         let key = format!("obstacle[{i}]");
-        finite_box(&key, b)?;
-        if !contains(&tank, b, eps) {
-            return invalid(format!("{key} reaches outside the tank interior"));
+        let mesh_keys = o.scale.is_some() || o.offset.is_some();
+        match (o.as_box(), &o.mesh) {
+            (Some(b), None) if !mesh_keys => {
+                finite_box(&key, &b)?;
+                if !contains(&tank, &b, eps) {
+                    return invalid(format!("{key} reaches outside the tank interior"));
+                }
+            }
+            (None, Some(_)) if o.min.is_none() && o.max.is_none() => {
+                if let Some(scale) = o.scale {
+                    positive(&format!("{key}.scale"), scale)?;
+                }
+                if o.offset.is_some_and(|v| v.iter().any(|x| !x.is_finite())) {
+                    return invalid(format!("{key}.offset must be a finite vector"));
+                }
+            }
+            _ => {
+                return invalid(format!(
+                    "{key} needs either min and max (a box) or mesh (an STL file, with \
+                     optional scale and offset)"
+                ))
+            }
         }
     }
     for (i, b) in scene.fluid_boxes.iter().enumerate() {
@@ -176,7 +196,9 @@ pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), 
                 b.min, b.max, tank.min, tank.max
             ));
         }
-        if let Some(j) = scene.obstacles.iter().position(|o| overlap(b, o, eps)) {
+        let box_overlaps =
+            |o: &super::description::Obstacle| o.as_box().is_some_and(|o| overlap(b, &o, eps));
+        if let Some(j) = scene.obstacles.iter().position(box_overlaps) {
             return invalid(format!("{key} overlaps the wall of obstacle[{j}]"));
         }
     }
@@ -257,4 +279,41 @@ pub fn available_memory() -> Option<f64> {
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024.0)
+}
+
+/// The checks of the obstacles' meshes once they are read (`meshes[i]` is obstacle i's): each
+/// lies in the tank's interior and holds a lattice point at least half a spacing inside it
+/// (`deepest[i]`, the signed distance of its deepest lattice point), else it is thinner than
+/// the spacing resolves.
+pub fn meshes(
+    scene: &SceneDescription,
+    meshes: &[Option<Mesh>],
+    deepest: &[f64],
+) -> Result<(), SceneError> {
+    let (l0, eps) = (scene.particles.spacing, 0.01 * scene.particles.spacing);
+    let tank = Block {
+        min: scene.tank.min,
+        max: scene.tank.max,
+    };
+    for (i, (mesh, &deepest)) in meshes.iter().zip(deepest).enumerate() {
+        let Some(mesh) = mesh else { continue };
+        let [min, max] = mesh.bounds;
+        let file = scene.obstacles[i].mesh.as_deref().unwrap_or_default();
+        if !contains(&tank, &Block { min, max }, eps) {
+            return invalid(format!(
+                "obstacle[{i}]: the mesh {file} (bounds min = {min:?}, max = {max:?}) reaches \
+                 outside the tank interior min = {:?}, max = {:?}: scale or offset it",
+                tank.min, tank.max
+            ));
+        }
+        if deepest > -0.5 * l0 {
+            return invalid(format!(
+                "obstacle[{i}]: the mesh {file} is thinner than the spacing resolves: no \
+                 lattice point lies half a spacing ({}) inside it; make it thicker or the \
+                 spacing smaller",
+                0.5 * l0
+            ));
+        }
+    }
+    Ok(())
 }

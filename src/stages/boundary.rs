@@ -68,10 +68,10 @@ fn centroid<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> Op
         weight += pair.w;
     }
     if let Some(wall) = pairs.wall(i) {
-        for (s, offset) in sum.iter_mut().zip(&wall.sums.offset) {
+        for (s, offset) in sum.iter_mut().zip(&wall.offset) {
             *s += *offset;
         }
-        weight += wall.sums.number_density;
+        weight += wall.number_density;
     }
     (weight > R::zero()).then(|| sum.map(|s| s / weight))
 }

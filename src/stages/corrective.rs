@@ -58,13 +58,13 @@ pub fn moment<R: Real>(
     }
     // Geometry walls stand for wall particles.
     if let Some(wall) = pairs.wall(i).filter(|_| include(ParticleType::Wall)) {
-        let t = wall.sums.moment_matrix();
+        let t = wall.moment_matrix();
         for a in 0..3 {
             for b in 0..3 {
                 m[a][b] += c.gradient * t[a][b];
             }
         }
-        count += usize::from(wall.sums.number_density > R::zero());
+        count += usize::from(wall.number_density > R::zero());
     }
     (m, count)
 }

@@ -36,7 +36,7 @@ pub fn gravity_viscosity<R: Real>(
             }
         }
         if let Some(walls) = walls {
-            let l = walls.sample(&pos[i]).sums.laplacian;
+            let l = walls.sums(&pos[i]).laplacian;
             for k in 0..3 {
                 sum[k] -= vel[i][k] * l;
             }

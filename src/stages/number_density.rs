@@ -26,7 +26,7 @@ pub fn number_density<R: Real>(particles: &mut Particles<R>, pairs: &Pairs<R>) {
                     *n += pair.w;
                 }
                 if let Some(wall) = pairs.wall(i) {
-                    *n += wall.sums.number_density;
+                    *n += wall.number_density;
                 }
             }
         });

@@ -12,7 +12,7 @@ use super::{norm2, sub, Coefficients};
 use crate::chunked_rows::ChunkedRows;
 use crate::neighbours::Neighbourhood;
 use crate::particles::{ParticleType, Particles};
-use crate::walls::{WallGeometry, WallSample};
+use crate::walls::{WallGeometry, WallSums};
 use crate::weight::weight;
 use rayon::prelude::*;
 
@@ -29,8 +29,8 @@ pub struct Pairs<R> {
     laplacian: ChunkedRows<Pair<R>, ()>,
     /// Within the number-density radius, weights at that radius.
     density: ChunkedRows<Pair<R>, ()>,
-    /// Per particle, the geometry walls' sums and distance; empty with wall particles.
-    walls: Vec<WallSample<R>>,
+    /// Per particle, the geometry walls' sums; empty with wall particles.
+    walls: Vec<WallSums<R>>,
 }
 
 impl<R: Real> Pairs<R> {
@@ -49,9 +49,9 @@ impl<R: Real> Pairs<R> {
                 .par_extend(particles.position.par_iter().zip(&particles.kind).map(
                     |(x, &kind)| {
                         if kind == ParticleType::Fluid {
-                            walls.sample(x)
+                            walls.sums(x)
                         } else {
-                            WallSample::default()
+                            WallSums::default()
                         }
                     },
                 ));
@@ -98,7 +98,7 @@ impl<R: Real> Pairs<R> {
 
     /// What the geometry walls give `i`; `None` with wall particles.
     #[inline(always)]
-    pub fn wall(&self, i: usize) -> Option<&WallSample<R>> {
+    pub fn wall(&self, i: usize) -> Option<&WallSums<R>> {
         self.walls.get(i)
     }
 

@@ -88,9 +88,9 @@ pub fn pressure_gradient<R: Real>(
         // number of `p_i` in the form's difference.
         let wall = |k: R, p_hat: R, mut a: [R; 3]| {
             if let Some(wall) = pairs.wall(i) {
-                let t_g = wall.sums.moment_times(&c.gravity);
+                let t_g = wall.moment_times(&c.gravity);
                 for d in 0..3 {
-                    a[d] += k * (p[i] - p_hat) * wall.sums.gradient[d] + c.density * t_g[d];
+                    a[d] += k * (p[i] - p_hat) * wall.gradient[d] + c.density * t_g[d];
                 }
             }
             a

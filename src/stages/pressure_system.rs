@@ -200,10 +200,8 @@ impl<R: Real> LaplacianRows<R> {
             if let Some(wall) = pairs.wall(i) {
                 // Geometry walls mirror the row's pressure as hydrostatic walls do.
                 let (offset, coefficient) = match scheme.laplacian {
-                    Laplacian::Textbook => (&wall.sums.laplacian_offset, c.laplacian.textbook),
-                    Laplacian::HigherOrder => {
-                        (&wall.sums.higher_order_offset, c.laplacian.higher_order)
-                    }
+                    Laplacian::Textbook => (&wall.laplacian_offset, c.laplacian.textbook),
+                    Laplacian::HigherOrder => (&wall.higher_order_offset, c.laplacian.higher_order),
                 };
                 datum.boundary += coefficient * c.density * dot(&c.gravity, offset);
             }

@@ -48,7 +48,7 @@ pub fn shift<R: Real>(
                 }
             }
             if let Some(wall) = pairs.wall(i) {
-                for (g, d) in grad.iter_mut().zip(&wall.sums.gradient) {
+                for (g, d) in grad.iter_mut().zip(&wall.gradient) {
                     *g += c.gradient * *d;
                 }
             }

@@ -84,7 +84,7 @@ pub fn density_rate<R: Real>(
     }
     if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
         // Walls at rest: `u_ij = -u_i`.
-        rate += c.number_density.radius * dot(&wall.sums.rate, &vel[i]);
+        rate += c.number_density.radius * dot(&wall.rate, &vel[i]);
     }
     rate
 }
@@ -118,7 +118,7 @@ fn divergence<R: Real>(
     }
     if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
         for (row, &u) in m.iter_mut().zip(&vel[i]) {
-            for (entry, &d) in row.iter_mut().zip(&wall.sums.gradient) {
+            for (entry, &d) in row.iter_mut().zip(&wall.gradient) {
                 *entry -= u * d;
             }
         }

@@ -8,16 +8,6 @@ use super::sums::{WallPoints, WallSums};
 use super::WallShape;
 use crate::scene::Parameters;
 
-/// What the walls give one fluid particle at its position.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WallSample<R> {
-    pub sums: WallSums<R>,
-    /// Signed distance to the wall surface (positive in the fluid).
-    pub distance: R,
-    /// Unit normal of the nearest wall, pointing into the fluid.
-    pub normal: [R; 3],
-}
-
 pub struct WallGeometry {
     solid: Solid,
     points: WallPoints,
@@ -42,13 +32,8 @@ impl WallGeometry {
         (<R as Real>::from_f64(d), n.map(<R as Real>::from_f64))
     }
 
-    /// Everything the walls give a particle at `x`.
-    pub fn sample<R: Real>(&self, x: &[R; 3]) -> WallSample<R> {
-        let (distance, normal) = self.distance(x);
-        WallSample {
-            sums: self.points.sums(x.map(Real::as_f64)).cast(),
-            distance,
-            normal,
-        }
+    /// The walls' sums at `x`.
+    pub fn sums<R: Real>(&self, x: &[R; 3]) -> WallSums<R> {
+        self.points.sums(x.map(Real::as_f64)).cast()
     }
 }

@@ -5,10 +5,12 @@
 
 pub mod contact;
 pub mod geometry;
+pub mod mesh;
 pub mod solid;
 pub mod sums;
 
-pub use geometry::{WallGeometry, WallSample};
+pub use geometry::WallGeometry;
+pub use mesh::Mesh;
 pub use solid::{Cuboid, Solid};
 pub use sums::{WallPoints, WallSums};
 
@@ -27,7 +29,7 @@ named_options!(
 
 /// The walls of a scene under the geometry model: the lattice points the particle model
 /// would have made wall and dummy particles, the solid, and the lattice's anchor.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct WallShape {
     pub points: Vec<[f64; 3]>,
     pub solid: Solid,

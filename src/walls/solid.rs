@@ -3,6 +3,8 @@
 //! beyond the outermost wall layer, where the particle model's wall face is). Positive in the
 //! fluid, negative inside a wall; its gradient, the normal, points into the fluid.
 
+use super::Mesh;
+
 /// An axis-aligned box `[min, max]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cuboid {
@@ -36,14 +38,15 @@ impl Cuboid {
     }
 }
 
-/// The walls: an open-top tank (the `outer` box less the `inner` one, open upwards) and
-/// obstacle boxes.
-#[derive(Clone, Debug, PartialEq)]
+/// The walls: an open-top tank (the `outer` box less the `inner` one, open upwards),
+/// obstacle boxes and obstacle meshes (whose surface is the mesh's own).
+#[derive(Clone, Debug)]
 pub struct Solid {
     pub outer: Cuboid,
     /// The tank's interior; its top is at infinity.
     pub inner: Cuboid,
     pub obstacles: Vec<Cuboid>,
+    pub meshes: Vec<Mesh>,
 }
 
 impl Solid {
@@ -62,6 +65,14 @@ impl Solid {
             let (d, n) = b.distance(x);
             if d < best.0 {
                 best = (d, n);
+            }
+        }
+        for mesh in &self.meshes {
+            // Only a surface nearer than the best so far can be nearer.
+            if let Some((d, n)) = mesh.distance(x, best.0.abs()) {
+                if d < best.0 {
+                    best = (d, n);
+                }
             }
         }
         best
@@ -86,6 +97,7 @@ mod tests {
                 min: [0.4, 0.0, 0.4],
                 max: [0.6, 0.2, 0.6],
             }],
+            meshes: Vec::new(),
         }
     }
 
