@@ -249,3 +249,70 @@ fn bad_meshes_are_clear_scene_errors() {
     });
     assert!(e.contains("either min and max"), "{e}");
 }
+
+/// A wedge whose top is a 30-degree slope rising towards x = 0, merging into the floor and
+/// the side walls, as a closed prism.
+fn wedge() -> Vec<Triangle> {
+    let t = 30f64.to_radians().tan();
+    let section = [[0.45 + 0.04 / t, -0.04], [-0.04, -0.04], [-0.04, 0.49 * t]];
+    let (z0, z1) = (-0.04, 0.24);
+    let at = |p: [f64; 2], z: f64| [p[0], p[1], z];
+    let mut faces = vec![
+        [at(section[0], z0), at(section[2], z0), at(section[1], z0)],
+        [at(section[0], z1), at(section[1], z1), at(section[2], z1)],
+    ];
+    for i in 0..3 {
+        let j = (i + 1) % 3;
+        faces.push([at(section[i], z0), at(section[j], z0), at(section[j], z1)]);
+        faces.push([at(section[i], z0), at(section[j], z1), at(section[i], z1)]);
+    }
+    faces
+}
+
+#[test]
+fn still_water_over_a_30_degree_slope_stays_hydrostatic() {
+    // The target: hydrostatic pressure L2 <= 2 % over a 30-degree sloped wall; and
+    // still water's speed target, 0.02 m/s, after the start. Water 0.4 m deep in a
+    // 0.6 x 0.6 x 0.2 m tank, l0 = 0.04, 0.6 s, improved, both wall models.
+    let dir = directory("slope");
+    write_ascii(&dir.join("wedge.stl"), &wedge());
+    let l0 = 0.04;
+    for model in [WallModel::Particles, WallModel::Geometry] {
+        let mut d =
+            SceneDescription::load(scene_file(&dir, model, mesh("wedge.stl")).to_str().unwrap())
+                .unwrap();
+        d.name = "slope".into();
+        d.particles.spacing = l0;
+        d.tank.max = [0.6, 0.6, 0.2];
+        d.fluid_boxes = vec![mps::scene::description::Block {
+            min: [0.0; 3],
+            max: [0.6, 0.4, 0.2],
+        }];
+        d.time.dt = None;
+        d.time.adaptive = true;
+        d.time.courant = Some(0.2);
+        let scene = Scene::new(d).expect("the slope scene builds");
+        let (rho, g) = (scene.parameters.density, scene.parameters.gravity[1].abs());
+        let surface = 0.4 + 0.5 * l0;
+        let mut runner = common::runner(scene, common::default_settings());
+        let mut speed = 0.0_f64;
+        while runner.time() < 0.6 {
+            let report = runner.step().expect("the run goes on");
+            if runner.time() > 0.3 {
+                speed = speed.max(report.diagnostics.max_speed);
+            }
+        }
+        let (mut error, mut norm) = (0.0, 0.0);
+        for (_, x, p) in runner.fluid() {
+            let exact = rho * g * (surface - x[1]);
+            error += (p - exact).powi(2);
+            norm += exact * exact;
+        }
+        let l2 = (error / norm).sqrt();
+        assert!(l2 <= 0.02, "{model}: pressure L2 {l2}");
+        assert!(
+            speed <= 0.02,
+            "{model}: largest speed {speed} m/s after 0.3 s"
+        );
+    }
+}

@@ -4,7 +4,7 @@
 use super::aabb::Aabb;
 use super::description::{Block, Obstacle, SceneDescription};
 use crate::particles::{InitialParticle, ParticleType};
-use crate::walls::{Cuboid, Mesh, Solid, WallShape};
+use crate::walls::{Cuboid, Mesh, MeshWall, Solid, WallShape};
 
 /// Wall layers, and wall + dummy layers, around the tank and at the faces of obstacles.
 const WALL_LAYERS: f64 = 2.0;
@@ -21,8 +21,10 @@ pub fn interior_points(lo: f64, hi: f64, l0: f64) -> f64 {
 
 /// Lattice points of the tank's bounding box (walls included), classified. `meshes[i]` is
 /// obstacle i's mesh, if it is one: its lattice points within two spacings of its surface
-/// are walls, the next two dummies, as at a box's faces; fluid boxes get no particle inside
-/// it or within half a spacing of it, where a box's faces keep their fluid too.
+/// are walls, the next two dummies, as at a box's faces; fluid boxes fill every lattice point
+/// outside it, so that the lattice stays complete: a hole between the fluid and the walls is
+/// a number-density deficit that sets still water moving (on a 30-degree slope, 0.9 m/s in
+/// the first 0.25 s with a half-spacing gap, docs/walls.md).
 pub fn particles(
     scene: &SceneDescription,
     l0: f64,
@@ -89,19 +91,14 @@ pub fn particles(
                         _ => {}
                     }
                 }
-                let beside_mesh = || {
-                    meshes
-                        .iter()
-                        .flatten()
-                        .any(|m| m.distance(p, 0.5 * l0).is_some() || m.contains(p))
-                };
+                let in_mesh = || meshes.iter().flatten().any(|m| m.contains(p));
                 // The textbook's water test is strict at the top.
                 for b in &scene.fluid_boxes {
                     if within(p[0], b.min[0], b.max[0])
                         && p[1] > b.min[1] + eps
                         && p[1] < b.max[1] + eps
                         && within(p[2], b.min[2], b.max[2])
-                        && !beside_mesh()
+                        && !in_mesh()
                     {
                         kind = Some(ParticleType::Fluid);
                     }
@@ -128,6 +125,10 @@ pub fn wall_shape(
     let (lo, hi) = (scene.tank.min, scene.tank.max);
     let (half, solid) = (0.5 * l0, SOLID_LAYERS * l0);
     let shift = |b: [f64; 3]| b.map(|v| v + half);
+    let (fluid, walls): (Vec<_>, Vec<_>) = particles
+        .into_iter()
+        .partition(|p| p.kind == ParticleType::Fluid);
+    let points: Vec<[f64; 3]> = walls.iter().map(|p| p.position).collect();
     let solid = Solid {
         outer: Cuboid {
             min: shift(lo.map(|v| v - solid)),
@@ -146,17 +147,18 @@ pub fn wall_shape(
                 max: shift(b.max),
             })
             .collect(),
-        meshes: meshes.iter().flatten().cloned().collect(),
+        meshes: meshes
+            .iter()
+            .flatten()
+            .map(|m| MeshWall::new(m.clone(), &points, lo, l0))
+            .collect(),
     };
-    let (fluid, walls): (Vec<_>, Vec<_>) = particles
-        .into_iter()
-        .partition(|p| p.kind == ParticleType::Fluid);
     let fluid = fluid
         .into_iter()
         .filter(|p| solid.distance(p.position).0 > 0.0)
         .collect();
     let shape = WallShape {
-        points: walls.iter().map(|p| p.position).collect(),
+        points,
         solid,
         anchor: lo,
     };

@@ -3,6 +3,7 @@
 
 use super::description::{Block, SceneDescription};
 use super::geometry::estimated_particles;
+use super::geometry::SOLID_LAYERS;
 use crate::error::SceneError;
 use crate::walls::Mesh;
 
@@ -282,7 +283,9 @@ pub fn available_memory() -> Option<f64> {
 }
 
 /// The checks of the obstacles' meshes once they are read (`meshes[i]` is obstacle i's): each
-/// lies in the tank's interior and holds a lattice point at least half a spacing inside it
+/// reaches into the tank's interior, no further out than the tank's walls (a mesh may merge
+/// into them, as a slope meets the floor), and holds a lattice point at least half a spacing
+/// inside it
 /// (`deepest[i]`, the signed distance of its deepest lattice point), else it is thinner than
 /// the spacing resolves.
 pub fn meshes(
@@ -299,10 +302,17 @@ pub fn meshes(
         let Some(mesh) = mesh else { continue };
         let [min, max] = mesh.bounds;
         let file = scene.obstacles[i].mesh.as_deref().unwrap_or_default();
-        if !contains(&tank, &Block { min, max }, eps) {
+        let walls = SOLID_LAYERS * l0;
+        let outer = Block {
+            min: tank.min.map(|v| v - walls),
+            max: [tank.max[0] + walls, tank.max[1], tank.max[2] + walls],
+        };
+        let bounds = Block { min, max };
+        if !overlap(&tank, &bounds, eps) || !contains(&outer, &bounds, eps) {
             return invalid(format!(
-                "obstacle[{i}]: the mesh {file} (bounds min = {min:?}, max = {max:?}) reaches \
-                 outside the tank interior min = {:?}, max = {:?}: scale or offset it",
+                "obstacle[{i}]: the mesh {file} (bounds min = {min:?}, max = {max:?}) lies \
+                 outside the tank (interior min = {:?}, max = {:?}, walls {walls} m thick): \
+                 scale or offset it",
                 tank.min, tank.max
             ));
         }

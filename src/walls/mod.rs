@@ -11,7 +11,7 @@ pub mod sums;
 
 pub use geometry::WallGeometry;
 pub use mesh::Mesh;
-pub use solid::{Cuboid, Solid};
+pub use solid::{Cuboid, MeshWall, Solid};
 pub use sums::{WallPoints, WallSums};
 
 use crate::scheme::named_options;

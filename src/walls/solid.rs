@@ -1,7 +1,10 @@
-//! The solid of a scene as a signed distance: the tank's walls and the obstacle boxes, each
-//! the union of the l0 cubes around its lattice points (so the surface lies half a spacing
-//! beyond the outermost wall layer, where the particle model's wall face is). Positive in the
-//! fluid, negative inside a wall; its gradient, the normal, points into the fluid.
+//! The solid of a scene as a signed distance: the tank's walls, the obstacle boxes and the
+//! obstacle meshes, each the union of the l0 cubes around its lattice points (so the surface
+//! lies half a spacing beyond the outermost wall layer, where the particle model's wall face
+//! is, and the fluid touches the same walls whose sums it reads). Positive in the fluid,
+//! negative inside a wall; its gradient, the normal, points into the fluid.
+
+use std::collections::HashSet;
 
 use super::Mesh;
 
@@ -46,12 +49,99 @@ pub struct Solid {
     /// The tank's interior; its top is at infinity.
     pub inner: Cuboid,
     pub obstacles: Vec<Cuboid>,
-    pub meshes: Vec<Mesh>,
+    pub meshes: Vec<MeshWall>,
+}
+
+/// A mesh obstacle as the lattice sees it: the l0 cubes of its lattice points inside it (its
+/// virtual wall points). On a slope they make a staircase; a fluid particle kept off the
+/// mesh's own surface instead, while its sums come from the staircase, set still water on a
+/// 30-degree slope moving at 0.2 m/s within 1 s (docs/walls.md).
+#[derive(Clone, Debug)]
+pub struct MeshWall {
+    pub mesh: Mesh,
+    /// Lattice indices of the cubes.
+    cells: HashSet<[i64; 3]>,
+    anchor: [f64; 3],
+    l0: f64,
+}
+
+impl MeshWall {
+    /// The cubes of those of `points` (lattice points of spacing `l0` from `anchor`) that lie
+    /// inside `mesh`.
+    pub fn new(mesh: Mesh, points: &[[f64; 3]], anchor: [f64; 3], l0: f64) -> Self {
+        let index =
+            |p: &[f64; 3]| std::array::from_fn(|k| ((p[k] - anchor[k]) / l0).round() as i64);
+        let cells = points
+            .iter()
+            .filter(|&&p| mesh.contains(p))
+            .map(index)
+            .collect();
+        MeshWall {
+            mesh,
+            cells,
+            anchor,
+            l0,
+        }
+    }
+
+    fn cube(&self, c: [i64; 3]) -> Cuboid {
+        let centre: [f64; 3] = std::array::from_fn(|k| self.anchor[k] + c[k] as f64 * self.l0);
+        Cuboid {
+            min: centre.map(|v| v - 0.5 * self.l0),
+            max: centre.map(|v| v + 0.5 * self.l0),
+        }
+    }
+
+    /// The signed distance to the cubes' union where it is below half a spacing (`None`
+    /// further out); inside, to the nearest face that no other cube covers.
+    fn distance(&self, x: [f64; 3]) -> Option<(f64, [f64; 3])> {
+        let [lo, hi] = self.mesh.bounds;
+        let reach = 2.0 * self.l0;
+        if (0..3).any(|k| x[k] < lo[k] - reach || x[k] > hi[k] + reach) {
+            return None;
+        }
+        let here: [i64; 3] =
+            std::array::from_fn(|k| ((x[k] - self.anchor[k]) / self.l0).round() as i64);
+        if self.cells.contains(&here) {
+            let cube = self.cube(here);
+            let mut best: Option<(f64, [f64; 3])> = None;
+            for k in 0..3 {
+                for (side, depth) in [(-1, x[k] - cube.min[k]), (1, cube.max[k] - x[k])] {
+                    let mut next = here;
+                    next[k] += side;
+                    if !self.cells.contains(&next) && best.is_none_or(|b| depth < -b.0) {
+                        let mut normal = [0.0; 3];
+                        normal[k] = side as f64;
+                        best = Some((-depth, normal));
+                    }
+                }
+            }
+            // Deep inside, no face of its own cube is exposed: the mesh's own surface.
+            return best.or_else(|| self.mesh.distance(x, f64::MAX));
+        }
+        let mut best: Option<(f64, [f64; 3])> = None;
+        for offset in 0..27 {
+            let c = [
+                here[0] + offset / 9 - 1,
+                here[1] + (offset / 3) % 3 - 1,
+                here[2] + offset % 3 - 1,
+            ];
+            if self.cells.contains(&c) {
+                let (d, n) = self.cube(c).distance(x);
+                if best.is_none_or(|b| d < b.0) {
+                    best = Some((d, n));
+                }
+            }
+        }
+        best.filter(|b| b.0 < 0.5 * self.l0)
+    }
 }
 
 impl Solid {
     /// The signed distance from `x` to the walls (positive in the fluid) and the unit normal
-    /// pointing away from the nearest wall.
+    /// pointing away from the nearest wall: exact within half a spacing of a mesh obstacle,
+    /// and at any distance from the tank and the boxes; further from a mesh it may be larger
+    /// (the contact stages read it only within half a spacing).
     pub fn distance(&self, x: [f64; 3]) -> (f64, [f64; 3]) {
         let (outer, n_outer) = self.outer.distance(x);
         let (inner, n_inner) = self.inner.distance(x);
@@ -68,8 +158,7 @@ impl Solid {
             }
         }
         for mesh in &self.meshes {
-            // Only a surface nearer than the best so far can be nearer.
-            if let Some((d, n)) = mesh.distance(x, best.0.abs()) {
+            if let Some((d, n)) = mesh.distance(x) {
                 if d < best.0 {
                     best = (d, n);
                 }
