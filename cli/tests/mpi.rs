@@ -1,7 +1,7 @@
 //! `mpirun -n R mps run` (feature `mpi`) against one process: after 50 steps at
 //! l0 = 0.075 with the solver tolerance at 1e-12, every fluid particle of R = 1, 2 and 3
 //! ranks is within 1e-8 l0 of the one-process run, under both schemes (and the CMPS
-//! gradient), with the same particles, fluid and escaped particles and the same probes.csv (pressure
+//! gradient, and geometry walls), with the same particles, fluid and escaped particles and the same probes.csv (pressure
 //! sensors and level gauges whose kernels straddle the slabs); the frames are one `.vtu` piece per rank joined by a
 //! `.pvtu`. Bad runs end on every rank with a clear error instead of a hang. Needs `mpirun`
 //! (MPICH's, or any MPI-3.1 one) on PATH; ranks are oversubscribed on small machines.
@@ -125,17 +125,14 @@ fn probes(path: &Path) -> (String, Vec<Vec<f64>>) {
     (header, rows)
 }
 
-/// The built-in dam break under `scheme`, with its pressure gradient set to `gradient`
-/// when given, and with [`PROBES`] (as a scene file in `dir`).
-fn equals_one_process(scheme: &str, gradient: Option<&str>) {
+/// The built-in dam break under `scheme`, with the `[mps]` key `(key, value)` set when
+/// given, and with [`PROBES`] (as a scene file in `dir`).
+fn equals_one_process(scheme: &str, mps_key: Option<(&str, &str)>) {
     let dir = tempfile::tempdir().unwrap();
     let builtin = mps().args(["scene", "dam-break-3d"]).output().unwrap();
     let mut text = String::from_utf8(builtin.stdout).unwrap();
-    if let Some(gradient) = gradient {
-        let edited = text.replace(
-            "\n[mps]\n",
-            &format!("\n[mps]\ngradient = \"{gradient}\"\n"),
-        );
+    if let Some((key, value)) = mps_key {
+        let edited = text.replace("\n[mps]\n", &format!("\n[mps]\n{key} = \"{value}\"\n"));
         assert_ne!(edited, text, "the scene has an [mps] table");
         text = edited;
     }
@@ -143,9 +140,9 @@ fn equals_one_process(scheme: &str, gradient: Option<&str>) {
     let path = dir.path().join("scene.toml");
     std::fs::write(&path, text).unwrap();
     let scene = path.to_str().unwrap().to_string();
-    let label = match gradient {
+    let label = match mps_key {
         None => scheme.to_string(),
-        Some(g) => format!("{scheme}, {g} gradient"),
+        Some((key, value)) => format!("{scheme}, {key} {value}"),
     };
     let one = mps()
         .args(run_args(scheme, &scene, "one"))
@@ -246,7 +243,13 @@ fn improved_ranks_equal_one_process() {
 /// CMPS reads its neighbours' minimum pressures: the halo particles take their owners'.
 #[test]
 fn cmps_ranks_equal_one_process() {
-    equals_one_process("textbook", Some("cmps"));
+    equals_one_process("textbook", Some(("gradient", "cmps")));
+}
+
+/// Geometry walls: every rank holds the walls' points, halo particles read them as own ones.
+#[test]
+fn geometry_walls_ranks_equal_one_process() {
+    equals_one_process("improved", Some(("wall_model", "geometry")));
 }
 
 /// The over-relaxed source of tests/cli.rs diverges at step 13: under three ranks the

@@ -8,6 +8,7 @@ pub mod precision;
 pub mod scale;
 pub mod solvers;
 pub mod spmv;
+pub mod wall_models;
 
 use mps_kernels::{Backend, Precision, SolverKind};
 

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use mps_kernels::{Backend, SolverKind};
 use serde_json::json;
 
+use super::wall_models::{wall_model_steps, wall_models, WallRuns};
 use super::{bench_settings, cell, dam_break, run_args, scaled, FULL_STEPS};
 use crate::fresh_process::run_summary;
 use crate::pages::{render, scratch_dir, write_json, write_text, Machine, Slots};
@@ -67,7 +68,8 @@ pub fn scale(options: &ScaleOptions) -> Result<(), Error> {
             })
     };
     eprintln!(
-        "mps bench scale: {sizes:?} particles x threads 1, 2, then every preconditioner{}",
+        "mps bench scale: {sizes:?} particles x threads 1, 2, then every preconditioner, then \
+         both wall models{}",
         if options.quick {
             ""
         } else {
@@ -109,6 +111,18 @@ pub fn scale(options: &ScaleOptions) -> Result<(), Error> {
     }
 
     let solver_rows = preconditioners(options, &sizes)?;
+    let runs = WallRuns {
+        backend: options.backend,
+        format: &options.format,
+        solver: options.solver,
+        process: options.process.as_deref(),
+    };
+    let wall_steps = |particles| {
+        options
+            .steps
+            .unwrap_or(wall_model_steps(options.quick, particles))
+    };
+    let (wall_rows, json_walls) = wall_models(&runs, &sizes, wall_steps)?;
 
     let machine = Machine::describe(options.backend.name());
     let command = format!(
@@ -198,6 +212,7 @@ pub fn scale(options: &ScaleOptions) -> Result<(), Error> {
         .set("rows", rows_md)
         .set("solver_steps", solver_steps(options))
         .set("solver_rows", solver_rows_md)
+        .set("wall_rows", wall_rows)
         .set("small", small)
         .set("large", large);
     // One sentence per solver, its slot named after it: the growth of its iteration count.
@@ -219,7 +234,7 @@ pub fn scale(options: &ScaleOptions) -> Result<(), Error> {
         &options.out_dir.join(format!("{name}.json")),
         &json!({"machine": machine, "command": command, "format": options.format,
             "solver": options.solver.name(), "results": json_rows,
-            "preconditioners": json_solvers}),
+            "preconditioners": json_solvers, "wall_models": json_walls}),
     )?;
     print!("{md}");
     Ok(())
