@@ -69,9 +69,19 @@ fn run(out: &Path, extra: &[&str]) {
 
 #[test]
 fn mps_resume_reproduces_the_uninterrupted_frames() {
+    resume_reproduces(&[]);
+}
+
+/// Geometry walls keep nothing in a checkpoint: the resumed run rebuilds them from the scene.
+#[test]
+fn mps_resume_reproduces_the_uninterrupted_frames_with_geometry_walls() {
+    resume_reproduces(&["--scheme", "improved", "--wall-model", "geometry"]);
+}
+
+fn resume_reproduces(extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    run(&out, &[]);
+    run(&out, extra);
     let last = |name: &str| std::fs::read(out.join(name)).unwrap();
     let reference = [last("particles_000010.vtu"), last("particles_000010.csv")];
     // Pretend the run died after step 8, where its last checkpoint is.

@@ -225,10 +225,15 @@ fn study_sweeps_precisions_and_reports_the_f32_floor_and_the_scheme_axes() {
     assert!(find("mixed", 1e-8, "cg")["failure"].is_null());
     assert!(points.iter().any(|p| p["pareto"] == true));
 
-    // Scheme x resolution: both schemes, the dam break at two spacings and still water at one.
+    // Scheme x resolution: both schemes with wall particles and the improved one with
+    // geometry walls, the dam break at two spacings and still water at one.
     assert_eq!(v["scheme_courant"], 0.2);
     let schemes = v["scheme_points"].as_array().unwrap();
-    assert_eq!(schemes.len(), 2 * (2 + 1));
+    assert_eq!(schemes.len(), 3 * (2 + 1));
+    assert_eq!(
+        schemes.iter().filter(|p| p["walls"] == "geometry").count(),
+        2 + 1
+    );
     for p in schemes {
         // A failed run has no error and is on no front; a completed one has its error.
         assert_eq!(p["failure"].is_null(), p["error"].is_number(), "{p}");

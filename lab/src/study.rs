@@ -20,13 +20,16 @@ use super::pages::{render, write_json, write_text, Machine, Slots};
 use super::plot::{xy_plot, Plot, Series};
 use super::trial::{run_trial, Trial};
 use super::validation::dam_break::{measure_column, run_column, ColumnCase, Stepping};
-use super::validation::record::{settings as validation_settings, COURANT, SCHEMES};
+use super::validation::record::{settings as validation_settings, COURANT};
 use super::validation::still_water::{self, run_still_water, TARGET};
 use crate::template;
 use mps::error::Error;
 use mps::particles::{ParticleType, Particles};
 use mps::runner::End;
+use mps::scene::SceneDescription;
+use mps::scheme::Preset;
 use mps::settings::Settings;
+use mps::walls::WallModel;
 
 #[derive(Clone, Debug)]
 pub struct StudyOptions {
@@ -79,6 +82,8 @@ const STILL_QUICK_END: f64 = 1.0;
 struct SchemePoint {
     case: &'static str,
     scheme: &'static str,
+    /// The wall model (`particles`, `geometry`).
+    walls: &'static str,
     l0: f64,
     particles: usize,
     steps: usize,
@@ -303,9 +308,10 @@ fn scheme_points(quick: bool) -> Result<Vec<SchemePoint>, Error> {
     let mut out = Vec::new();
     let mut push = |p: SchemePoint| {
         eprintln!(
-            "  {} {} l0 = {:.4}: error {:.4}, {:.1} s{}",
+            "  {} {}, {} walls, l0 = {:.4}: error {:.4}, {:.1} s{}",
             p.case,
             p.scheme,
+            p.walls,
             p.l0,
             p.error,
             p.wall_seconds,
@@ -313,7 +319,12 @@ fn scheme_points(quick: bool) -> Result<Vec<SchemePoint>, Error> {
         );
         out.push(p);
     };
-    for scheme in SCHEMES {
+    for (scheme, walls) in AXES {
+        let case = ColumnCase {
+            scene: with_walls(&case.scene, walls),
+            ..case.clone()
+        };
+        let still_d = with_walls(&still_d, walls);
         for &l0 in dam {
             let run = run_column(
                 &case,
@@ -327,6 +338,7 @@ fn scheme_points(quick: bool) -> Result<Vec<SchemePoint>, Error> {
             push(SchemePoint {
                 case: FRONT_CASE,
                 scheme: scheme.name(),
+                walls: walls.name(),
                 l0,
                 particles: run.particles,
                 steps: run.steps,
@@ -342,6 +354,7 @@ fn scheme_points(quick: bool) -> Result<Vec<SchemePoint>, Error> {
             push(SchemePoint {
                 case: STILL_CASE,
                 scheme: scheme.name(),
+                walls: walls.name(),
                 l0,
                 particles: run.particles,
                 steps: run.steps,
@@ -354,6 +367,20 @@ fn scheme_points(quick: bool) -> Result<Vec<SchemePoint>, Error> {
         }
     }
     Ok(out)
+}
+
+/// The scheme and wall-model pairs of the study: both schemes with wall particles, and the
+/// improved one with walls as geometry (docs/walls.md).
+const AXES: [(Preset, WallModel); 3] = [
+    (Preset::Textbook, WallModel::Particles),
+    (Preset::Improved, WallModel::Particles),
+    (Preset::Improved, WallModel::Geometry),
+];
+
+fn with_walls(d: &SceneDescription, walls: WallModel) -> SceneDescription {
+    let mut d = d.clone();
+    d.mps.wall_model = Some(walls);
+    d
 }
 
 /// Within each case, a completed point is on the Pareto front when no other completed point
@@ -580,9 +607,10 @@ fn scheme_rows(points: &[SchemePoint]) -> String {
     for p in points {
         let _ = writeln!(
             rows,
-            "| {} | {} | {:.4} | {} | {} | {:.1} | {} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {} | {} | {:.1} | {} | {} | {} |",
             p.case,
             p.scheme,
+            p.walls,
             p.l0,
             p.particles,
             p.steps,
@@ -614,15 +642,16 @@ fn scheme_plot(path: &std::path::Path, points: &[SchemePoint]) -> Result<(), Err
     .log_x()
     .log_y();
     for (case, short) in [(FRONT_CASE, "dam-break front"), (STILL_CASE, "still water")] {
-        for scheme in SCHEMES {
+        for (scheme, walls) in AXES {
             let run: Vec<&SchemePoint> = points
                 .iter()
                 .filter(|p| p.case == case && p.scheme == scheme.name())
+                .filter(|p| p.walls == walls.name())
                 .filter(|p| p.error.is_finite())
                 .collect();
             plot.series.push(
                 Series::points(
-                    format!("{short}, {scheme}"),
+                    format!("{short}, {scheme}, {walls} walls"),
                     run.iter().map(|p| at(p)).collect(),
                 )
                 .labelled(run.iter().map(|p| format!("l0 {}", p.l0)).collect()),

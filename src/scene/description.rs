@@ -309,15 +309,15 @@ impl SceneDescription {
             )))?,
         };
         let mut d = SceneDescription::from_toml(&text).map_err(Error::scene(name_or_path))?;
-        // Mesh files are named relative to the scene file; the description keeps them
-        // relative to the working directory, so that a record of it (a checkpoint) finds them.
+        // Mesh files are named relative to the scene file; the description keeps their
+        // absolute paths, so that a record of it (a checkpoint) finds them from anywhere.
         if builtin(name_or_path).is_none() {
             let directory = std::path::Path::new(name_or_path).parent();
             for o in &mut d.obstacles {
                 if let (Some(mesh), Some(directory)) = (&mut o.mesh, directory) {
-                    if std::path::Path::new(mesh.as_str()).is_relative() {
-                        *mesh = directory.join(&*mesh).to_string_lossy().into_owned();
-                    }
+                    let path = directory.join(&*mesh);
+                    let path = std::path::absolute(&path).unwrap_or(path);
+                    *mesh = path.to_string_lossy().into_owned();
                 }
             }
         }
