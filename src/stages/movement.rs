@@ -32,6 +32,16 @@ where
     R: Real,
     F: Fn(&mut [R; 3], &mut [R; 3], &[R; 3]) + Sync,
 {
+    debug_assert_eq!(acceleration.len(), particles.len());
+    for_each_fluid_state(particles, |i, x, u| update(x, u, &acceleration[i]));
+}
+
+/// Applies `update(i, x, u)` to every fluid particle `i`, in parallel.
+pub(crate) fn for_each_fluid_state<R, F>(particles: &mut Particles<R>, update: F)
+where
+    R: Real,
+    F: Fn(usize, &mut [R; 3], &mut [R; 3]) + Sync,
+{
     let Particles {
         kind,
         position,
@@ -42,11 +52,11 @@ where
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
         .zip(kind.par_iter())
-        .zip(acceleration.par_iter())
+        .enumerate()
         .with_min_len(MIN_PARTICLES_PER_TASK)
-        .for_each(|(((x, u), kind), a)| {
+        .for_each(|(i, ((x, u), kind))| {
             if *kind == ParticleType::Fluid {
-                update(x, u, a);
+                update(i, x, u);
             }
         });
 }

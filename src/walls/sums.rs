@@ -35,20 +35,6 @@ pub struct WallSums<T = f64> {
 const VALUES: usize = 23;
 
 impl WallSums {
-    /// The sums at `x` over `points`, directly (the reference the grid is checked against).
-    pub fn at(
-        x: [f64; 3],
-        points: &[[f64; 3]],
-        density_radius: f64,
-        laplacian_radius: f64,
-    ) -> Self {
-        let mut values = [0.0; VALUES];
-        for v in points {
-            add(&mut values, x, *v, density_radius, laplacian_radius);
-        }
-        Self::from_values(&values)
-    }
-
     fn from_values(v: &[f64; VALUES]) -> Self {
         let three = |k: usize| [v[k], v[k + 1], v[k + 2]];
         WallSums {
@@ -211,14 +197,6 @@ impl WallPoints {
         WallSums::from_values(&values)
     }
 
-    pub fn len(&self) -> usize {
-        self.points.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
-    }
-
     /// Calls `f` with every point in the bins around `x` (a superset of those within `size`).
     fn for_each_near(&self, x: [f64; 3], mut f: impl FnMut([f64; 3])) {
         let c: [i64; 3] =
@@ -259,6 +237,15 @@ mod tests {
         points
     }
 
+    /// The sums at `x` over every one of `points`, unbinned: the reference.
+    fn every_point(x: [f64; 3], points: &[[f64; 3]]) -> WallSums {
+        let mut values = [0.0; VALUES];
+        for v in points {
+            add(&mut values, x, *v, RD, RL);
+        }
+        WallSums::from_values(&values)
+    }
+
     fn values(s: &WallSums) -> Vec<f64> {
         let mut v = vec![s.number_density, s.laplacian];
         for part in [
@@ -291,7 +278,7 @@ mod tests {
                 10.0 * L0 * next(),
             ];
             // Equal but for the order of the sums.
-            let (a, b) = (binned.sums(x), WallSums::at(x, &points, RD, RL));
+            let (a, b) = (binned.sums(x), every_point(x, &points));
             for (a, b) in values(&a).into_iter().zip(values(&b)) {
                 assert!(
                     (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
@@ -314,7 +301,7 @@ mod tests {
     fn a_plane_wall_pulls_straight_down() {
         // Above the middle of a symmetric floor the sums' tangential parts cancel.
         let x = [5.0 * L0, 0.7 * L0, 5.0 * L0];
-        let s = WallSums::at(x, &floor(), RD, RL);
+        let s = every_point(x, &floor());
         assert!(s.gradient[1] < 0.0 && s.offset[1] < 0.0 && s.laplacian_offset[1] < 0.0);
         assert!(s.rate[1] < 0.0 && s.higher_order_offset[1] < 0.0);
         for v in [

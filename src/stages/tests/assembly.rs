@@ -1,61 +1,28 @@
 //! The pressure system is the same matrix in every registered format, and it is symmetric
 //! with a positive diagonal.
 
-use super::classify;
-use super::{runner, settings, textbook};
-use crate::neighbours::{Neighbourhood, Rows};
+use super::{build_pressure_system, runner, settings, textbook, PressureSystem};
 use crate::scheme::Scheme;
-use crate::stages::boundary::Unknowns;
-use crate::stages::pairs::Pairs;
-use crate::stages::pressure_system::LaplacianRows;
-use crate::stages::{number_density, pressure_system, Coefficients};
+use crate::stages::pressure_system;
 use approx::assert_relative_eq;
 use mps_kernels::formats::visit_all;
 use mps_kernels::{Backend, BuildOptions, Format, FormatVisitor, SparseMatrix};
 
 /// The textbook case after a few steps (particles off the lattice), with a fresh list.
-struct System {
-    unknowns: Unknowns,
-    rows: LaplacianRows<f64>,
-}
-
-fn system() -> System {
+fn system() -> PressureSystem {
     let scene = textbook();
     let mut sim = runner(scene.clone(), settings());
     for _ in 0..15 {
         sim.step().unwrap();
     }
     let mut particles = sim.particles();
-    let mut hood = Neighbourhood::new(
-        scene.domain,
-        3.2 * scene.parameters.l0,
-        Default::default(),
-        Rows::PressureParticles,
-    );
-    hood.rebuild(&mut particles);
-    let c = Coefficients::new(&scene.parameters, &scene.constants);
-    let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c, None);
-    number_density::number_density(&mut particles, &pairs);
-    let scheme = Scheme::TEXTBOOK;
-    let mut dirichlet = Vec::new();
-    let mut unknowns = Unknowns::default();
-    classify(
-        &particles,
-        &pairs,
-        &c,
-        &scheme,
-        &mut unknowns,
-        &mut dirichlet,
-    );
-    let mut rows = LaplacianRows::default();
-    rows.rebuild(&particles, &pairs, &unknowns, &dirichlet, &c, &scheme);
-    System { unknowns, rows }
+    let l0 = scene.parameters.l0;
+    build_pressure_system(&scene, &mut particles, 3.2 * l0, &Scheme::TEXTBOOK, None)
 }
 
 /// `(nnz, diagonal, A x, A y, x.Ay - y.Ax)` of one format.
 struct Probe<'a> {
-    system: &'a System,
+    system: &'a PressureSystem,
 }
 
 type Fingerprint = (&'static str, usize, Vec<f64>, Vec<f64>, f64);

@@ -55,6 +55,45 @@ fn classify<R: mps_kernels::Real>(
     super::boundary::number_unknowns(particles, pairs, scheme, unknowns, &[]);
 }
 
+/// The pressure system of `particles` as the pressure stage builds it in one process, over a
+/// fresh list of `list_radius`: the pairs (with the geometry `walls`' sums), the number
+/// density, the surface and the unknowns, and the Laplacian rows.
+struct PressureSystem {
+    pairs: super::pairs::Pairs<f64>,
+    unknowns: super::boundary::Unknowns,
+    rows: super::pressure_system::LaplacianRows<f64>,
+}
+
+fn build_pressure_system(
+    scene: &Scene,
+    particles: &mut crate::particles::Particles<f64>,
+    list_radius: f64,
+    scheme: &crate::scheme::Scheme,
+    walls: Option<&crate::walls::WallGeometry>,
+) -> PressureSystem {
+    use crate::neighbours::{Neighbourhood, Rows};
+    let mut hood = Neighbourhood::new(
+        scene.domain,
+        list_radius,
+        Default::default(),
+        Rows::PressureParticles,
+    );
+    hood.rebuild(particles);
+    let c = Coefficients::new(&scene.parameters, &scene.constants);
+    let mut pairs = super::pairs::Pairs::default();
+    pairs.rebuild(particles, &hood, &c, walls);
+    super::number_density::number_density(particles, &pairs);
+    let (mut unknowns, mut dirichlet) = (Default::default(), Vec::new());
+    classify(particles, &pairs, &c, scheme, &mut unknowns, &mut dirichlet);
+    let mut rows = super::pressure_system::LaplacianRows::default();
+    rows.rebuild(particles, &pairs, &unknowns, &dirichlet, &c, scheme);
+    PressureSystem {
+        pairs,
+        unknowns,
+        rows,
+    }
+}
+
 /// The textbook case at its own spacing (2,680 particles) and fixed step.
 fn textbook() -> Scene {
     dam_break_3d::textbook(dam_break_3d::L0)

@@ -6,19 +6,16 @@ use std::collections::HashMap;
 
 use approx::assert_relative_eq;
 
-use crate::neighbours::{Neighbourhood, Rows};
+use super::build_pressure_system;
 use crate::particles::{ParticleType, Particles};
 use crate::scene::{Scene, SceneDescription};
 use crate::scheme::{Preset, Scheme};
-use crate::stages::boundary::Unknowns;
 use crate::stages::corrective::moment;
-use crate::stages::pairs::Pairs;
-use crate::stages::pressure_system::LaplacianRows;
-use crate::stages::{number_density, Coefficients};
+use crate::stages::Coefficients;
 use crate::walls::{WallGeometry, WallModel};
 
-/// Per fluid particle (by its lattice point; ids differ between the models): number density, surface flag, row boundary term, coupling count,
-/// and the corrective moment.
+/// Per fluid particle (by its lattice point; ids differ between the models): number density,
+/// surface flag, row boundary term, coupling count, and the corrective moment.
 type Fingerprint = HashMap<[i64; 3], (f64, bool, f64, usize, [[f64; 3]; 3])>;
 
 fn fingerprint(model: WallModel) -> Fingerprint {
@@ -34,28 +31,10 @@ fn fingerprint(model: WallModel) -> Fingerprint {
         .as_ref()
         .map(|shape| WallGeometry::new(shape, p));
     let mut particles = Particles::<f64>::from_initial(&scene.particles);
-    let mut hood = Neighbourhood::new(
-        scene.domain,
-        p.laplacian_radius() + 0.5 * p.l0,
-        Default::default(),
-        Rows::PressureParticles,
-    );
-    hood.rebuild(&mut particles);
+    let radius = p.laplacian_radius() + 0.5 * p.l0;
+    let system = build_pressure_system(&scene, &mut particles, radius, &scheme, walls.as_ref());
+    let (pairs, unknowns, rows) = (&system.pairs, &system.unknowns, &system.rows);
     let c = Coefficients::new(p, &scene.constants);
-    let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c, walls.as_ref());
-    number_density::number_density(&mut particles, &pairs);
-    let (mut unknowns, mut dirichlet) = (Unknowns::default(), Vec::new());
-    super::classify(
-        &particles,
-        &pairs,
-        &c,
-        &scheme,
-        &mut unknowns,
-        &mut dirichlet,
-    );
-    let mut rows = LaplacianRows::default();
-    rows.rebuild(&particles, &pairs, &unknowns, &dirichlet, &c, &scheme);
     particles
         .indices_of(ParticleType::Fluid)
         .map(|i| {
@@ -63,7 +42,7 @@ fn fingerprint(model: WallModel) -> Fingerprint {
                 super::super::boundary::NO_ROW => (0.0, 0),
                 row => (rows.boundary(row as usize), rows.row(row as usize).len()),
             };
-            let (m, _) = moment(&particles, &pairs, &c, i, |k| k != ParticleType::Escaped);
+            let (m, _) = moment(&particles, pairs, &c, i, |k| k != ParticleType::Escaped);
             let entry = (
                 particles.number_density[i],
                 unknowns.surface[i],
