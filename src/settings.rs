@@ -7,10 +7,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::Error;
 use crate::neighbours::SearchMethod;
 use crate::particle_set::DEFAULT_SKIN;
-use crate::scene::{Scene, SceneDescription};
+use crate::scene::{estimated_fluid_particles, Scene, SceneDescription};
 use crate::simulation::Simulation;
 use crate::stages::pressure_solve::{pressure_solver, SolverSettings};
 use crate::stepper::Stepper;
+use crate::walls::WallModel;
 
 /// How a run computes; [`Settings::default`] is the `mps run` default. Summaries and
 /// checkpoints record it as it is, by the choices' names.
@@ -55,16 +56,37 @@ impl Default for Settings {
     }
 }
 
+/// Under geometry walls, scenes with fewer fluid particles than this solve with Jacobi PCG
+/// by default: measured side by side (docs/walls.md, "The solver by size"), PCG was the
+/// faster at 4,700 and 17,900 unknowns and multigrid CG from about 40,000 on.
+pub const PCG_BELOW_FLUID_PARTICLES: f64 = 30_000.0;
+
+/// The solver of a scene that names none: multigrid CG, whose iterations stay flat in N,
+/// but Jacobi PCG under geometry walls for fewer than [`PCG_BELOW_FLUID_PARTICLES`], where
+/// multigrid's setup costs more than its iterations save. Particle walls keep multigrid at
+/// every size: every page and snapshot of them was measured with it, and their systems
+/// hold the wall particles too.
+pub fn default_solver(scene: &SceneDescription) -> SolverKind {
+    let geometry = scene.mps.wall_model == Some(WallModel::Geometry);
+    let fluid = estimated_fluid_particles(scene, scene.particles.spacing);
+    if geometry && fluid < PCG_BELOW_FLUID_PARTICLES {
+        SolverKind::Pcg
+    } else {
+        SolverKind::Mgcg
+    }
+}
+
 fn default_skin() -> f64 {
     DEFAULT_SKIN
 }
 
 impl Settings {
-    /// The scene's own solver choice (`[solver]`), the rest default.
+    /// The scene's own solver choice (`[solver]`, or [`default_solver`] where it names
+    /// none), the rest default.
     pub fn for_scene(scene: &SceneDescription) -> Self {
         let s = &scene.solver;
         Settings {
-            solver: s.kind,
+            solver: s.kind.unwrap_or_else(|| default_solver(scene)),
             tolerance: s.tolerance,
             max_iterations: s.max_iterations,
             ..Settings::default()

@@ -239,7 +239,8 @@ pub struct RunArgs {
     #[arg(long, default_value = "sell", value_parser = PossibleValuesParser::new(FORMAT_NAMES))]
     pub format: String,
 
-    /// Pressure solver (default: the scene's, mgcg; the paper's: cg).
+    /// Pressure solver (default: the scene's; where it names none, mgcg, or pcg under geometry
+    /// walls below 30,000 fluid particles; the paper's: cg).
     #[arg(long, value_parser = named::<SolverKind>(&SolverKind::NAMES))]
     pub solver: Option<SolverKind>,
 

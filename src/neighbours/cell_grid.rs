@@ -237,8 +237,7 @@ impl CellGrid {
                 let x = pi[k].as_f64();
                 (lo - x).max(x - (lo + self.cell_size)).max(0.0)
             };
-            let x_lo = (c[0] as isize - reach).max(0) as usize;
-            let x_hi = (c[0] as isize + reach).min(self.dims[0] as isize - 1) as usize;
+            let x = pi[0].as_f64();
             for cz in c[2] as isize - reach..=c[2] as isize + reach {
                 if cz < 0 || cz >= self.dims[2] as isize {
                     continue;
@@ -249,9 +248,14 @@ impl CellGrid {
                         continue;
                     }
                     let gy = gap(1, cy);
-                    if gy * gy + gz * gz > prune2 {
+                    let chord2 = prune2 - gy * gy - gz * gz;
+                    if chord2 < 0.0 {
                         continue;
                     }
+                    // Only the cells the sphere's chord along x reaches in this row: a
+                    // neighbour at least `gy`, `gz` away across is within `chord` along x.
+                    let chord = chord2.sqrt();
+                    let (x_lo, x_hi) = (self.coord(0, x - chord), self.coord(0, x + chord));
                     let (cy, cz) = (cy as usize, cz as usize);
                     let first = self.cell_start[self.index([x_lo, cy, cz])] as usize;
                     let last = self.cell_start[self.index([x_hi, cy, cz]) + 1] as usize;

@@ -172,6 +172,12 @@ impl<R: Real> Neighbourhood<R> {
                 self.has_row
                     .par_extend(kinds.par_iter().map(|k| k.has_pressure()));
             }
+            // Without wall particles (geometry walls) every row is fluid: the scan of every
+            // cell's surroundings below would cost as much as the list.
+            Rows::NearFluid(_) if kinds.par_iter().all(|&k| k == ParticleType::Fluid) => {
+                self.has_row.clear();
+                self.has_row.resize(kinds.len(), true);
+            }
             Rows::NearFluid(radius) => {
                 let fluid = |i: usize| kinds[i] == ParticleType::Fluid;
                 self.grid

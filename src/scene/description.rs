@@ -106,9 +106,11 @@ impl Default for Output {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
-    /// "cg", "pcg", "sgs-pcg" or "mgcg" (the default: iterations flat in N,
-    /// docs/results/preconditioners.md).
-    pub kind: SolverKind,
+    /// "cg", "pcg", "sgs-pcg" or "mgcg"; left out, chosen by the scene
+    /// ([`crate::settings::default_solver`]: mgcg, whose iterations stay flat in N, but for
+    /// small systems under geometry walls).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<SolverKind>,
     pub tolerance: f64,
     pub max_iterations: usize,
 }
@@ -116,7 +118,7 @@ pub struct Solver {
 impl Default for Solver {
     fn default() -> Self {
         Solver {
-            kind: SolverKind::Mgcg,
+            kind: None,
             tolerance: 1e-8,
             max_iterations: 10_000,
         }

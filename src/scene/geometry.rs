@@ -323,8 +323,14 @@ pub fn estimated_particles(scene: &SceneDescription, l0: f64) -> f64 {
         .obstacles
         .iter()
         .filter_map(Obstacle::as_box)
-        .chain(scene.fluid_boxes.iter().copied())
         .map(|b| volume(b.min, b.max))
         .sum();
-    (outer - volume(lo, hi) + blocks) / cell
+    (outer - volume(lo, hi) + blocks) / cell + estimated_fluid_particles(scene, l0)
+}
+
+/// Fluid particles the geometry will produce, from the fluid boxes' volumes (obstacles
+/// inside them not subtracted).
+pub fn estimated_fluid_particles(scene: &SceneDescription, l0: f64) -> f64 {
+    let volume = |b: &Block| (0..3).map(|k| b.max[k] - b.min[k]).product::<f64>();
+    scene.fluid_boxes.iter().map(volume).sum::<f64>() / (l0 * l0 * l0)
 }

@@ -17,7 +17,7 @@ pub use aabb::Aabb;
 pub use builtin::{builtin, SCENE_NAMES};
 pub use courant::TimeStepping;
 pub use description::SceneDescription;
-pub use geometry::{interior_points, SOLID_LAYERS};
+pub use geometry::{estimated_fluid_particles, interior_points, SOLID_LAYERS};
 pub use lattice::LatticeConstants;
 pub use parameters::{Parameters, DIM};
 pub use probe::{Probe, ProbeGeometry, ProbeKind};

@@ -28,12 +28,14 @@ pub fn gravity_viscosity<R: Real>(
         for &j in list.neighbours(i) {
             let j = j as usize;
             let r2 = norm2(&sub(&pos[j], &pos[i]));
-            if r2 < c.laplacian.radius2 {
-                let w = weight(r2.sqrt(), c.laplacian.radius);
-                let du = sub(&vel[j], &vel[i]);
-                for k in 0..3 {
-                    sum[k] += du[k] * w;
-                }
+            // Branch-free: a candidate beyond the radius adds `du * 0`, which leaves the
+            // sum as it is (a third of the list's candidates, in no learnable pattern).
+            let inside = r2 < c.laplacian.radius2;
+            let w = weight(r2.sqrt(), c.laplacian.radius);
+            let w = if inside { w } else { R::zero() };
+            let du = sub(&vel[j], &vel[i]);
+            for k in 0..3 {
+                sum[k] += du[k] * w;
             }
         }
         if let Some(walls) = walls {

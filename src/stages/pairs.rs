@@ -61,23 +61,31 @@ impl<R: Real> Pairs<R> {
                 if !hood.has_row(i) {
                     return ((), ());
                 }
-                for &j in list.neighbours(i) {
+                // Branch-free compaction, as the list's: write every candidate, keep those
+                // within each radius (about two in three, and one in three, of the list's
+                // candidates: no pattern a branch predictor learns).
+                let candidates = list.neighbours(i);
+                let (lap_start, den_start) = (lap.len(), den.len());
+                lap.resize(lap_start + candidates.len(), Pair::default());
+                den.resize(den_start + candidates.len(), Pair::default());
+                let (mut lap_end, mut den_end) = (lap_start, den_start);
+                let density2 = c.laplacian.radius2.min(c.number_density.radius2);
+                for &j in candidates {
                     let r2 = norm2(&sub(&pos[j as usize], &pos[i]));
-                    if r2 >= c.laplacian.radius2 {
-                        continue;
-                    }
                     let r = r2.sqrt();
-                    lap.push(Pair {
+                    lap[lap_end] = Pair {
                         j,
                         w: weight(r, c.laplacian.radius),
-                    });
-                    if r2 < c.number_density.radius2 {
-                        den.push(Pair {
-                            j,
-                            w: weight(r, c.number_density.radius),
-                        });
-                    }
+                    };
+                    den[den_end] = Pair {
+                        j,
+                        w: weight(r, c.number_density.radius),
+                    };
+                    lap_end += usize::from(r2 < c.laplacian.radius2);
+                    den_end += usize::from(r2 < density2);
                 }
+                lap.truncate(lap_end);
+                den.truncate(den_end);
                 ((), ())
             });
     }

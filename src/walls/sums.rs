@@ -39,6 +39,10 @@ pub struct WallSums<T = f64> {
     pub moving_laplacian: [T; 3],
 }
 
+/// Skip bins only if clearly out of reach, so that rounding in the pruning never drops a
+/// point the exact distance test would keep.
+const PRUNE_SLACK: f64 = 1.0 + 1e-4;
+
 /// The values of [`WallSums`], in order.
 const VALUES: usize = 23;
 
@@ -266,10 +270,16 @@ impl WallPoints {
     /// Appends to `out` the indices of the points within `radius` of `x`, ascending.
     pub fn near(&self, x: [f64; 3], radius: f64, out: &mut Vec<u32>) {
         let radius2 = radius * radius;
-        self.for_each_near(x, radius, |k| {
-            if distance2(&x, &self.points[k as usize]) < radius2 {
-                out.push(k);
+        self.for_each_column(x, radius, |candidates| {
+            // Branch-free compaction, as the neighbour list's.
+            let start = out.len();
+            out.resize(start + candidates.len(), 0);
+            let mut kept = start;
+            for k in candidates {
+                out[kept] = k;
+                kept += usize::from(distance2(&x, &self.points[k as usize]) < radius2);
             }
+            out.truncate(kept);
         });
     }
 
@@ -282,21 +292,40 @@ impl WallPoints {
     /// Calls `f` with the index of every point in the bins that `radius` around `x` reaches (a
     /// superset of those within it), ascending.
     fn for_each_near(&self, x: [f64; 3], radius: f64, mut f: impl FnMut(u32)) {
+        self.for_each_column(x, radius, |candidates| candidates.for_each(&mut f));
+    }
+
+    /// Calls `f` with the points of each column of bins (contiguous along z) that `radius`
+    /// around `x` reaches, in ascending order: only the columns the sphere touches, and in
+    /// each only the bins its chord along z reaches.
+    fn for_each_column(&self, x: [f64; 3], radius: f64, mut f: impl FnMut(std::ops::Range<u32>)) {
         let reach = (radius / self.size).ceil() as i64;
-        let c: [i64; 3] =
-            std::array::from_fn(|k| ((x[k] - self.origin[k]) / self.size).floor() as i64);
+        let bin = |k: usize, at: f64| ((at - self.origin[k]) / self.size).floor() as i64;
+        let c: [i64; 3] = std::array::from_fn(|k| bin(k, x[k]));
         let range = |k: usize| (c[k] - reach).max(0)..=(c[k] + reach).min(self.dims[k] as i64 - 1);
+        // Distance from `x` to the slab of bins `b` along axis `k`.
+        let gap = |k: usize, b: i64| {
+            let lo = self.origin[k] + b as f64 * self.size;
+            (lo - x[k]).max(x[k] - (lo + self.size)).max(0.0)
+        };
+        let reach2 = radius * radius * PRUNE_SLACK;
         for i in range(0) {
+            let gx = gap(0, i);
             for j in range(1) {
-                // The bins of one (i, j) column are contiguous.
-                let (lo, hi) = (*range(2).start(), *range(2).end());
+                let gy = gap(1, j);
+                let chord2 = reach2 - gx * gx - gy * gy;
+                if chord2 < 0.0 {
+                    continue;
+                }
+                let chord = chord2.sqrt();
+                let lo = bin(2, x[2] - chord).max(*range(2).start());
+                let hi = bin(2, x[2] + chord).min(*range(2).end());
                 if lo > hi {
                     continue;
                 }
+                // The bins of one (i, j) column are contiguous.
                 let b = (i as usize * self.dims[1] + j as usize) * self.dims[2];
-                let start = self.start[b + lo as usize];
-                let end = self.start[b + hi as usize + 1];
-                (start..end).for_each(&mut f);
+                f(self.start[b + lo as usize]..self.start[b + hi as usize + 1]);
             }
         }
     }
