@@ -1,6 +1,7 @@
-//! The cell-grid search finds exactly the pairs of the all-pairs baseline.
+//! The cell-grid search finds exactly the pairs of the all-pairs baseline within the radius
+//! (its f32 test may list a few more within `LIST_TOLERANCE` beyond it, never fewer).
 
-use mps::neighbours::{all_pairs, CellGrid, NeighbourList};
+use mps::neighbours::{all_pairs, distance2, CellGrid, NeighbourList, LIST_TOLERANCE};
 use mps::particles::{ParticleType, Particles};
 use mps::scene::{dam_break_3d, Aabb};
 use mps_kernels::Real;
@@ -33,14 +34,33 @@ fn assert_same_neighbours<R: Real>(
     let row = |i: usize| has_row(order[i] as usize);
     let grid_list = grid.neighbour_list(&sorted, row, radius);
     let reference = all_pairs(&sorted, row, radius);
-    assert_lists_equal(&grid_list, &reference);
+    assert_same_pairs(&grid_list, &reference, &sorted, radius);
     assert!(reference.pairs() > 0);
 }
 
-fn assert_lists_equal(a: &NeighbourList, b: &NeighbourList) {
-    assert_eq!(a.len(), b.len());
-    for i in 0..a.len() {
-        assert_eq!(a.neighbours(i), b.neighbours(i), "row {i}");
+/// `grid` lists the pairs of the all-pairs `reference` within `radius`, in the same order,
+/// and no pair beyond `LIST_TOLERANCE` of it.
+fn assert_same_pairs<R: Real>(
+    grid: &NeighbourList,
+    reference: &NeighbourList,
+    positions: &[[R; 3]],
+    radius: f64,
+) {
+    assert_eq!(grid.len(), reference.len());
+    let distance = |i: usize, j: u32| distance2(&positions[i], &positions[j as usize]);
+    let radius2 = R::from_f64(radius * radius);
+    let tolerance2 = R::from_f64((radius * (1.0 + LIST_TOLERANCE)).powi(2));
+    for i in 0..grid.len() {
+        let within: Vec<u32> = (grid.neighbours(i).iter().copied())
+            .filter(|&j| distance(i, j) < radius2)
+            .collect();
+        assert_eq!(within, reference.neighbours(i), "row {i}");
+        for &j in grid.neighbours(i) {
+            assert!(
+                distance(i, j) < tolerance2,
+                "row {i}: {j} beyond the tolerance"
+            );
+        }
     }
 }
 
@@ -112,7 +132,7 @@ fn dam_break_rebuild_keeps_ids_and_matches_all_pairs() {
     }
     let kinds = &particles.kind;
     let reference = all_pairs(&particles.position, |i| kinds[i].has_pressure(), radius);
-    assert_lists_equal(hood.list(), &reference);
+    assert_same_pairs(hood.list(), &reference, &particles.position, radius);
     assert!(hood.covers(&particles, 3.1 * 0.075));
     assert!(particles.kind.iter().all(|&k| k != ParticleType::Escaped));
 }

@@ -5,12 +5,17 @@
 use mps_kernels::Real;
 use rayon::prelude::*;
 
-use super::list::{distance2, NeighbourList};
+use super::list::NeighbourList;
 use crate::scene::Aabb;
 
 /// Skip a row of cells only if it is clearly out of reach, so that rounding in the pruning
 /// can never drop a pair the exact distance test would keep.
 const PRUNE_SLACK: f64 = 1.0 + 1e-4;
+
+/// The list may hold pairs up to this fraction of its radius beyond it (f32 distances decide
+/// which candidates it keeps); it always holds every pair within its radius, and every
+/// stage tests the distance itself.
+pub const LIST_TOLERANCE: f64 = 1e-4;
 
 /// Key of a particle the sort leaves out.
 const NO_CELL: u32 = u32::MAX;
@@ -210,7 +215,8 @@ impl CellGrid {
     }
 
     /// Rebuilds `list` with the neighbours within its radius of each particle `has_row`
-    /// accepts, for positions in the order of the last [`CellGrid::sort`].
+    /// accepts (and some up to [`LIST_TOLERANCE`] beyond it), for positions in the order of
+    /// the last [`CellGrid::sort`].
     pub fn fill_list<R, H>(&self, positions: &[[R; 3]], has_row: H, list: &mut NeighbourList)
     where
         R: Real,
@@ -223,8 +229,8 @@ impl CellGrid {
         );
         let radius = list.radius();
         let reach = (radius / self.cell_size).ceil() as isize;
-        let radius2 = <R as Real>::from_f64(radius * radius);
         let prune2 = radius * radius * PRUNE_SLACK;
+        let (limit2, [xs, ys, zs]) = self.compact_positions(positions, radius);
         list.rebuild(positions.len(), |i, out| {
             if !has_row(i) {
                 return;
@@ -264,15 +270,47 @@ impl CellGrid {
                     // predictor learns.
                     let start = out.len();
                     out.resize(start + (last - first), 0);
-                    let mut kept = start;
-                    for (j, pj) in (first..last).zip(&positions[first..last]) {
-                        out[kept] = j as u32;
-                        kept += usize::from(j != i && distance2(pi, pj) < radius2);
+                    let slots = &mut out[start..];
+                    let mut kept = 0;
+                    let (xi, yi, zi) = (xs[i], ys[i], zs[i]);
+                    let (xr, yr, zr) = (&xs[first..last], &ys[first..last], &zs[first..last]);
+                    for (k, ((&xj, &yj), &zj)) in xr.iter().zip(yr).zip(zr).enumerate() {
+                        let j = first + k;
+                        let (dx, dy, dz) = (xj - xi, yj - yi, zj - zi);
+                        let d2 = dx * dx + dy * dy + dz * dz;
+                        // `kept <= k < slots.len()`: no bounds check needed.
+                        *slots.get_mut(kept.min(k)).expect("kept <= k") = j as u32;
+                        kept += usize::from((j != i) & (d2 < limit2));
                     }
-                    out.truncate(kept);
+                    out.truncate(start + kept);
                 }
             }
         });
+    }
+
+    /// The positions relative to the grid's origin in f32, one array per axis, and the
+    /// squared distance the f32 test accepts: wide enough that rounding never drops a pair
+    /// within `radius` ([`LIST_TOLERANCE`] of it beyond).
+    fn compact_positions<R: Real>(
+        &self,
+        positions: &[[R; 3]],
+        radius: f64,
+    ) -> (f32, [Vec<f32>; 3]) {
+        let soa: [Vec<f32>; 3] = std::array::from_fn(|k| {
+            positions
+                .par_iter()
+                .map(|p| (p[k].as_f64() - self.origin[k]) as f32)
+                .collect()
+        });
+        let extent = (0..3)
+            .map(|k| self.dims[k] as f64 * self.cell_size)
+            .fold(0.0, f64::max);
+        // A coordinate is off by at most half an f32 ulp of the extent, a difference by
+        // twice that plus its own rounding: far below the tolerance at any spacing a run
+        // can hold in memory.
+        let error = 4.0 * f64::from(f32::EPSILON) * extent;
+        let limit = radius * (1.0 + LIST_TOLERANCE).max(1.0 + 8.0 * error / radius);
+        (((limit * limit) as f32), soa)
     }
 
     /// A new list of radius `radius` (see [`CellGrid::fill_list`]).

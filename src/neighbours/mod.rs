@@ -12,7 +12,7 @@ mod cell_grid;
 mod list;
 
 pub use all_pairs::{all_pairs, all_pairs_into};
-pub use cell_grid::CellGrid;
+pub use cell_grid::{CellGrid, LIST_TOLERANCE};
 pub use list::{distance2, NeighbourList};
 
 use mps_kernels::Real;
@@ -36,7 +36,8 @@ pub enum Rows {
 }
 
 /// How the neighbour list is built: the O(N) cell grid, or the paper's O(N^2) all-pairs loop
-/// (kept to reproduce its baseline in benchmarks; both give the same list).
+/// (kept to reproduce its baseline in benchmarks; both list the same pairs within the
+/// radius, the grid's f32 test a few more up to [`LIST_TOLERANCE`] beyond it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SearchMethod {

@@ -68,24 +68,26 @@ impl<R: Real> Pairs<R> {
                 let (lap_start, den_start) = (lap.len(), den.len());
                 lap.resize(lap_start + candidates.len(), Pair::default());
                 den.resize(den_start + candidates.len(), Pair::default());
-                let (mut lap_end, mut den_end) = (lap_start, den_start);
+                let (lap_slots, den_slots) = (&mut lap[lap_start..], &mut den[den_start..]);
+                let (mut lap_end, mut den_end) = (0, 0);
                 let density2 = c.laplacian.radius2.min(c.number_density.radius2);
-                for &j in candidates {
+                for (n, &j) in candidates.iter().enumerate() {
                     let r2 = norm2(&sub(&pos[j as usize], &pos[i]));
                     let r = r2.sqrt();
-                    lap[lap_end] = Pair {
+                    // `end <= n < slots.len()`: no bounds check needed.
+                    *lap_slots.get_mut(lap_end.min(n)).expect("end <= n") = Pair {
                         j,
                         w: weight(r, c.laplacian.radius),
                     };
-                    den[den_end] = Pair {
+                    *den_slots.get_mut(den_end.min(n)).expect("end <= n") = Pair {
                         j,
                         w: weight(r, c.number_density.radius),
                     };
                     lap_end += usize::from(r2 < c.laplacian.radius2);
                     den_end += usize::from(r2 < density2);
                 }
-                lap.truncate(lap_end);
-                den.truncate(den_end);
+                lap.truncate(lap_start + lap_end);
+                den.truncate(den_start + den_end);
                 ((), ())
             });
     }

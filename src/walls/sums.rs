@@ -273,13 +273,16 @@ impl WallPoints {
         self.for_each_column(x, radius, |candidates| {
             // Branch-free compaction, as the neighbour list's.
             let start = out.len();
-            out.resize(start + candidates.len(), 0);
-            let mut kept = start;
-            for k in candidates {
-                out[kept] = k;
-                kept += usize::from(distance2(&x, &self.points[k as usize]) < radius2);
+            let points = &self.points[candidates.start as usize..candidates.end as usize];
+            out.resize(start + points.len(), 0);
+            let slots = &mut out[start..];
+            let mut kept = 0;
+            for (n, (k, v)) in candidates.zip(points).enumerate() {
+                // `kept <= n < slots.len()`: no bounds check needed.
+                *slots.get_mut(kept.min(n)).expect("kept <= n") = k;
+                kept += usize::from(distance2(&x, v) < radius2);
             }
-            out.truncate(kept);
+            out.truncate(start + kept);
         });
     }
 
