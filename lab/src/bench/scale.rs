@@ -114,7 +114,6 @@ pub fn scale(options: &ScaleOptions) -> Result<(), Error> {
     let runs = WallRuns {
         backend: options.backend,
         format: &options.format,
-        solver: options.solver,
         process: options.process.as_deref(),
     };
     let wall_steps = |particles| {

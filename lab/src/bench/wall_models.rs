@@ -6,13 +6,14 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use mps_kernels::{Backend, SolverKind};
+use mps_kernels::Backend;
 
 use mps::error::Error;
 use mps::neighbours::SearchMethod;
 use mps::output::summary::reset_peak_rss;
 use mps::runner::{End, Hooks, RunPlan, Runner};
 use mps::scheme::Preset;
+use mps::settings::default_solver;
 use mps::walls::WallModel;
 use serde_json::{json, Value};
 
@@ -30,11 +31,11 @@ pub fn wall_model_steps(quick: bool, particles: usize) -> usize {
     }
 }
 
-/// How the wall-model runs go: the scale bench's backend, format, solver and process.
+/// How the wall-model runs go: the scale bench's backend, format and process; each model
+/// solves with the solver `mps run` gives it by default (`mps::settings::default_solver`).
 pub struct WallRuns<'a> {
     pub backend: Backend,
     pub format: &'a str,
-    pub solver: SolverKind,
     /// The `mps` binary that runs each in a fresh process; `None`: in-process.
     pub process: Option<&'a Path>,
 }
@@ -48,13 +49,17 @@ pub fn wall_models(
     let scratch = scratch_dir("scale-walls")?;
     let mut summaries = Vec::new();
     for &particles in sizes {
+        let scene = dam_break(particles)?;
         for model in [WallModel::Particles, WallModel::Geometry] {
             let steps = steps(particles);
+            let mut d = scene.description.clone();
+            d.mps.scheme = Some(Preset::Improved);
+            d.mps.wall_model = Some(model);
             let settings = bench_settings(
                 runs.backend,
                 2,
                 runs.format,
-                runs.solver,
+                default_solver(&d),
                 SearchMethod::CellGrid,
             );
             let summary = match runs.process {
@@ -73,10 +78,6 @@ pub fn wall_models(
                 }
                 None => {
                     reset_peak_rss();
-                    let scene = dam_break(particles)?;
-                    let mut d = scene.description.clone();
-                    d.mps.scheme = Some(Preset::Improved);
-                    d.mps.wall_model = Some(model);
                     let scene = mps::scene::Scene::new(d).map_err(Error::scene("dam break"))?;
                     Runner::new(scene, settings)?
                         .run(&RunPlan::new(End::Steps(steps)), Hooks::default())
@@ -97,9 +98,10 @@ pub fn wall_models(
         let per_step = s.wall_seconds / s.steps.max(1) as f64;
         let _ = writeln!(
             rows,
-            "| {} | {} | {} | {} | {:.1} | {:.3} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {:.0} | {:.1} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {:.1} | {:.3} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {:.0} | {:.1} | {} | {} | {} |",
             preset,
             s.wall_model,
+            s.solver,
             s.particles,
             s.steps,
             s.wall_seconds,
