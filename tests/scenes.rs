@@ -307,3 +307,42 @@ fn an_unknown_operator_is_an_error_at_its_line_that_lists_the_names() {
         assert!(e.contains(name), "{e}");
     }
 }
+
+#[test]
+fn a_scene_naming_no_solver_gets_pcg_only_for_small_systems_under_geometry_walls() {
+    use mps::settings::{default_solver, Settings};
+    use mps::walls::WallModel;
+    use mps_kernels::SolverKind;
+    let at = |count: usize, model: WallModel| {
+        let mut d = SceneDescription::from_toml(&textbook_toml()).unwrap();
+        d.particles.spacing = (dam_break_3d::presets().into_iter())
+            .find(|&(n, _)| n == count)
+            .unwrap()
+            .1;
+        d.mps.wall_model = Some(model);
+        d
+    };
+    // 5,408 fluid particles against 153,600 (the 30,976 and 357,120 presets).
+    assert_eq!(
+        default_solver(&at(30_976, WallModel::Geometry)),
+        SolverKind::Pcg
+    );
+    assert_eq!(
+        default_solver(&at(357_120, WallModel::Geometry)),
+        SolverKind::Mgcg
+    );
+    for count in [30_976, 357_120] {
+        assert_eq!(
+            default_solver(&at(count, WallModel::Particles)),
+            SolverKind::Mgcg
+        );
+    }
+    // A scene that names its solver keeps it.
+    let mut named = at(30_976, WallModel::Geometry);
+    named.solver.kind = Some(SolverKind::Mgcg);
+    assert_eq!(Settings::for_scene(&named).solver, SolverKind::Mgcg);
+    assert_eq!(
+        Settings::for_scene(&at(30_976, WallModel::Geometry)).solver,
+        SolverKind::Pcg
+    );
+}

@@ -33,6 +33,8 @@ pub struct CellGrid {
     order: Vec<u32>,
     has_source: Vec<bool>,
     near_cell: Vec<bool>,
+    /// The f32 coordinates [`CellGrid::fill_list`] tests, kept between rebuilds.
+    coordinates: [Vec<f32>; 3],
 }
 
 impl CellGrid {
@@ -50,6 +52,7 @@ impl CellGrid {
             order: Vec::new(),
             has_source: Vec::new(),
             near_cell: Vec::new(),
+            coordinates: Default::default(),
         }
     }
 
@@ -217,7 +220,7 @@ impl CellGrid {
     /// Rebuilds `list` with the neighbours within its radius of each particle `has_row`
     /// accepts (and some up to [`LIST_TOLERANCE`] beyond it), for positions in the order of
     /// the last [`CellGrid::sort`].
-    pub fn fill_list<R, H>(&self, positions: &[[R; 3]], has_row: H, list: &mut NeighbourList)
+    pub fn fill_list<R, H>(&mut self, positions: &[[R; 3]], has_row: H, list: &mut NeighbourList)
     where
         R: Real,
         H: Fn(usize) -> bool + Sync,
@@ -230,7 +233,9 @@ impl CellGrid {
         let radius = list.radius();
         let reach = (radius / self.cell_size).ceil() as isize;
         let prune2 = radius * radius * PRUNE_SLACK;
-        let (limit2, [xs, ys, zs]) = self.compact_positions(positions, radius);
+        let mut coordinates = std::mem::take(&mut self.coordinates);
+        let limit2 = self.compact_positions(positions, radius, &mut coordinates);
+        let [xs, ys, zs] = &coordinates;
         list.rebuild(positions.len(), |i, out| {
             if !has_row(i) {
                 return;
@@ -286,22 +291,26 @@ impl CellGrid {
                 }
             }
         });
+        self.coordinates = coordinates;
     }
 
-    /// The positions relative to the grid's origin in f32, one array per axis, and the
-    /// squared distance the f32 test accepts: wide enough that rounding never drops a pair
+    /// Fills `coordinates` with the positions relative to the grid's origin in f32, one
+    /// array per axis, and returns the squared distance the f32 test accepts: wide enough that rounding never drops a pair
     /// within `radius` ([`LIST_TOLERANCE`] of it beyond).
     fn compact_positions<R: Real>(
         &self,
         positions: &[[R; 3]],
         radius: f64,
-    ) -> (f32, [Vec<f32>; 3]) {
-        let soa: [Vec<f32>; 3] = std::array::from_fn(|k| {
-            positions
-                .par_iter()
-                .map(|p| (p[k].as_f64() - self.origin[k]) as f32)
-                .collect()
-        });
+        coordinates: &mut [Vec<f32>; 3],
+    ) -> f32 {
+        for (k, axis) in coordinates.iter_mut().enumerate() {
+            axis.clear();
+            axis.par_extend(
+                positions
+                    .par_iter()
+                    .map(|p| (p[k].as_f64() - self.origin[k]) as f32),
+            );
+        }
         let extent = (0..3)
             .map(|k| self.dims[k] as f64 * self.cell_size)
             .fold(0.0, f64::max);
@@ -310,12 +319,12 @@ impl CellGrid {
         // can hold in memory.
         let error = 4.0 * f64::from(f32::EPSILON) * extent;
         let limit = radius * (1.0 + LIST_TOLERANCE).max(1.0 + 8.0 * error / radius);
-        (((limit * limit) as f32), soa)
+        (limit * limit) as f32
     }
 
     /// A new list of radius `radius` (see [`CellGrid::fill_list`]).
     pub fn neighbour_list<R, H>(
-        &self,
+        &mut self,
         positions: &[[R; 3]],
         has_row: H,
         radius: f64,
