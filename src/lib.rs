@@ -41,6 +41,7 @@
 
 pub mod checkpoint;
 pub mod chunked_rows;
+pub(crate) mod compaction;
 pub mod decomposition;
 pub mod error;
 pub mod neighbours;

@@ -4,7 +4,7 @@ use mps_kernels::Real;
 
 use crate::decomposition::{transport, Decomposition, Transport};
 use crate::neighbours::{Neighbourhood, Rows, SearchMethod, CELLS_PER_RADIUS};
-use crate::particles::Particles;
+use crate::particles::{ParticleType, Particles};
 use crate::scene::Scene;
 use crate::scheme::WallPressure;
 
@@ -28,9 +28,15 @@ impl<R: Real> ParticleSet<R> {
     pub fn new(scene: &Scene, search: SearchMethod, skin: f64) -> Self {
         let p = &scene.parameters;
         let list_radius = p.laplacian_radius() + skin * p.l0;
+        // Without wall particles (geometry walls) every particle is fluid and has a row: no
+        // scan for the fluid's surroundings, which costs as much as the list.
+        let walls = scene
+            .particles
+            .iter()
+            .any(|p| p.kind != ParticleType::Fluid);
         let rows = match scene.scheme.walls {
-            WallPressure::Solved | WallPressure::SolvedMirroredDummies => Rows::PressureParticles,
-            WallPressure::MirroredFromFluid => Rows::NearFluid(list_radius),
+            WallPressure::MirroredFromFluid if walls => Rows::NearFluid(list_radius),
+            _ => Rows::PressureParticles,
         };
         ParticleSet {
             particles: Particles::from_initial(&scene.particles),

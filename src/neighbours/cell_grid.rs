@@ -6,11 +6,19 @@ use mps_kernels::Real;
 use rayon::prelude::*;
 
 use super::list::NeighbourList;
+use crate::compaction::compact;
 use crate::scene::Aabb;
 
 /// Skip a row of cells only if it is clearly out of reach, so that rounding in the pruning
 /// can never drop a pair the exact distance test would keep.
-const PRUNE_SLACK: f64 = 1.0 + 1e-4;
+pub(crate) const PRUNE_SLACK: f64 = 1.0 + 1e-4;
+
+/// Distance along one axis from `x` to the slab `[lo, lo + size)` of a cell (0 inside it):
+/// a lower bound of the distance along that axis to anything in the cell.
+#[inline(always)]
+pub(crate) fn slab_gap(x: f64, lo: f64, size: f64) -> f64 {
+    (lo - x).max(x - (lo + size)).max(0.0)
+}
 
 /// The list may hold pairs up to this fraction of its radius beyond it (f32 distances decide
 /// which candidates it keeps); it always holds every pair within its radius, and every
@@ -245,8 +253,7 @@ impl CellGrid {
             // Distance from the particle to the slab of cells `cell` along axis `k`.
             let gap = |k: usize, cell: isize| {
                 let lo = self.origin[k] + cell as f64 * self.cell_size;
-                let x = pi[k].as_f64();
-                (lo - x).max(x - (lo + self.cell_size)).max(0.0)
+                slab_gap(pi[k].as_f64(), lo, self.cell_size)
             };
             let x = pi[0].as_f64();
             for cz in c[2] as isize - reach..=c[2] as isize + reach {
@@ -270,24 +277,16 @@ impl CellGrid {
                     let (cy, cz) = (cy as usize, cz as usize);
                     let first = self.cell_start[self.index([x_lo, cy, cz])] as usize;
                     let last = self.cell_start[self.index([x_hi, cy, cz]) + 1] as usize;
-                    // Branch-free compaction: write every candidate, keep those within reach.
-                    // About a quarter of the candidates are kept, a pattern no branch
-                    // predictor learns.
-                    let start = out.len();
-                    out.resize(start + (last - first), 0);
-                    let slots = &mut out[start..];
-                    let mut kept = 0;
                     let (xi, yi, zi) = (xs[i], ys[i], zs[i]);
                     let (xr, yr, zr) = (&xs[first..last], &ys[first..last], &zs[first..last]);
-                    for (k, ((&xj, &yj), &zj)) in xr.iter().zip(yr).zip(zr).enumerate() {
-                        let j = first + k;
-                        let (dx, dy, dz) = (xj - xi, yj - yi, zj - zi);
-                        let d2 = dx * dx + dy * dy + dz * dz;
-                        // `kept <= k < slots.len()`: no bounds check needed.
-                        *slots.get_mut(kept.min(k)).expect("kept <= k") = j as u32;
-                        kept += usize::from((j != i) & (d2 < limit2));
-                    }
-                    out.truncate(start + kept);
+                    compact(out, last - first, |kept| {
+                        for (k, ((&xj, &yj), &zj)) in xr.iter().zip(yr).zip(zr).enumerate() {
+                            let j = first + k;
+                            let (dx, dy, dz) = (xj - xi, yj - yi, zj - zi);
+                            let d2 = dx * dx + dy * dy + dz * dz;
+                            kept.offer(j as u32, (j != i) & (d2 < limit2));
+                        }
+                    });
                 }
             }
         });
@@ -295,8 +294,8 @@ impl CellGrid {
     }
 
     /// Fills `coordinates` with the positions relative to the grid's origin in f32, one
-    /// array per axis, and returns the squared distance the f32 test accepts: wide enough that rounding never drops a pair
-    /// within `radius` ([`LIST_TOLERANCE`] of it beyond).
+    /// array per axis, and returns the squared distance the f32 test accepts: wide enough
+    /// that rounding never drops a pair within `radius` ([`LIST_TOLERANCE`] of it beyond).
     fn compact_positions<R: Real>(
         &self,
         positions: &[[R; 3]],

@@ -12,6 +12,7 @@ mod cell_grid;
 mod list;
 
 pub use all_pairs::{all_pairs, all_pairs_into};
+pub(crate) use cell_grid::{slab_gap, PRUNE_SLACK};
 pub use cell_grid::{CellGrid, LIST_TOLERANCE};
 pub use list::{distance2, NeighbourList};
 
@@ -172,12 +173,6 @@ impl<R: Real> Neighbourhood<R> {
                 self.has_row.clear();
                 self.has_row
                     .par_extend(kinds.par_iter().map(|k| k.has_pressure()));
-            }
-            // Without wall particles (geometry walls) every row is fluid: the scan of every
-            // cell's surroundings below would cost as much as the list.
-            Rows::NearFluid(_) if kinds.par_iter().all(|&k| k == ParticleType::Fluid) => {
-                self.has_row.clear();
-                self.has_row.resize(kinds.len(), true);
             }
             Rows::NearFluid(radius) => {
                 let fluid = |i: usize| kinds[i] == ParticleType::Fluid;

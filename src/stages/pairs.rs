@@ -10,6 +10,7 @@ use mps_kernels::Real;
 
 use super::{norm2, sub, Coefficients};
 use crate::chunked_rows::ChunkedRows;
+use crate::compaction::compact;
 use crate::neighbours::Neighbourhood;
 use crate::particles::{ParticleType, Particles};
 use crate::walls::{WallGeometry, WallSums};
@@ -61,33 +62,22 @@ impl<R: Real> Pairs<R> {
                 if !hood.has_row(i) {
                     return ((), ());
                 }
-                // Branch-free compaction, as the list's: write every candidate, keep those
-                // within each radius (about two in three, and one in three, of the list's
-                // candidates: no pattern a branch predictor learns).
+                // Branch-free (`crate::compaction`): about two in three, and one in three, of
+                // the list's candidates lie within the two radii.
                 let candidates = list.neighbours(i);
-                let (lap_start, den_start) = (lap.len(), den.len());
-                lap.resize(lap_start + candidates.len(), Pair::default());
-                den.resize(den_start + candidates.len(), Pair::default());
-                let (lap_slots, den_slots) = (&mut lap[lap_start..], &mut den[den_start..]);
-                let (mut lap_end, mut den_end) = (0, 0);
                 let density2 = c.laplacian.radius2.min(c.number_density.radius2);
-                for (n, &j) in candidates.iter().enumerate() {
-                    let r2 = norm2(&sub(&pos[j as usize], &pos[i]));
-                    let r = r2.sqrt();
-                    // `end <= n < slots.len()`: no bounds check needed.
-                    *lap_slots.get_mut(lap_end.min(n)).expect("end <= n") = Pair {
-                        j,
-                        w: weight(r, c.laplacian.radius),
-                    };
-                    *den_slots.get_mut(den_end.min(n)).expect("end <= n") = Pair {
-                        j,
-                        w: weight(r, c.number_density.radius),
-                    };
-                    lap_end += usize::from(r2 < c.laplacian.radius2);
-                    den_end += usize::from(r2 < density2);
-                }
-                lap.truncate(lap_start + lap_end);
-                den.truncate(den_start + den_end);
+                compact(lap, candidates.len(), |lap| {
+                    compact(den, candidates.len(), |den| {
+                        for &j in candidates {
+                            let r2 = norm2(&sub(&pos[j as usize], &pos[i]));
+                            let r = r2.sqrt();
+                            let w = weight(r, c.laplacian.radius);
+                            lap.offer(Pair { j, w }, r2 < c.laplacian.radius2);
+                            let w = weight(r, c.number_density.radius);
+                            den.offer(Pair { j, w }, r2 < density2);
+                        }
+                    })
+                });
                 ((), ())
             });
     }

@@ -6,7 +6,8 @@
 
 use mps_kernels::Real;
 
-use crate::neighbours::distance2;
+use crate::compaction::compact;
+use crate::neighbours::{distance2, slab_gap, PRUNE_SLACK};
 use crate::weight::weight;
 
 /// The sums over the virtual wall points `v` within reach of a position `x`, `r = v - x`
@@ -38,10 +39,6 @@ pub struct WallSums<T = f64> {
     pub moving_gradient: [[T; 3]; 3],
     pub moving_laplacian: [T; 3],
 }
-
-/// Skip bins only if clearly out of reach, so that rounding in the pruning never drops a
-/// point the exact distance test would keep.
-const PRUNE_SLACK: f64 = 1.0 + 1e-4;
 
 /// The values of [`WallSums`], in order.
 const VALUES: usize = 23;
@@ -271,18 +268,12 @@ impl WallPoints {
     pub fn near(&self, x: [f64; 3], radius: f64, out: &mut Vec<u32>) {
         let radius2 = radius * radius;
         self.for_each_column(x, radius, |candidates| {
-            // Branch-free compaction, as the neighbour list's.
-            let start = out.len();
             let points = &self.points[candidates.start as usize..candidates.end as usize];
-            out.resize(start + points.len(), 0);
-            let slots = &mut out[start..];
-            let mut kept = 0;
-            for (n, (k, v)) in candidates.zip(points).enumerate() {
-                // `kept <= n < slots.len()`: no bounds check needed.
-                *slots.get_mut(kept.min(n)).expect("kept <= n") = k;
-                kept += usize::from(distance2(&x, v) < radius2);
-            }
-            out.truncate(start + kept);
+            compact(out, points.len(), |kept| {
+                for (k, v) in candidates.zip(points) {
+                    kept.offer(k, distance2(&x, v) < radius2);
+                }
+            });
         });
     }
 
@@ -306,11 +297,8 @@ impl WallPoints {
         let bin = |k: usize, at: f64| ((at - self.origin[k]) / self.size).floor() as i64;
         let c: [i64; 3] = std::array::from_fn(|k| bin(k, x[k]));
         let range = |k: usize| (c[k] - reach).max(0)..=(c[k] + reach).min(self.dims[k] as i64 - 1);
-        // Distance from `x` to the slab of bins `b` along axis `k`.
-        let gap = |k: usize, b: i64| {
-            let lo = self.origin[k] + b as f64 * self.size;
-            (lo - x[k]).max(x[k] - (lo + self.size)).max(0.0)
-        };
+        let gap =
+            |k: usize, b: i64| slab_gap(x[k], self.origin[k] + b as f64 * self.size, self.size);
         let reach2 = radius * radius * PRUNE_SLACK;
         for i in range(0) {
             let gx = gap(0, i);
