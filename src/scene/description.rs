@@ -141,8 +141,9 @@ pub struct Fluid {
 pub struct Mps {
     /// Number-density and gradient radius, in l0.
     pub density_radius: f64,
-    /// Laplacian radius, in l0.
-    pub laplacian_radius: f64,
+    /// Laplacian radius, in l0; left out, [`Mps::laplacian_radius`] picks it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub laplacian_radius: Option<f64>,
     /// beta: `n < beta n0` is free surface.
     pub surface_threshold: f64,
     /// gamma of the source term.
@@ -190,6 +191,32 @@ pub struct Mps {
     /// 0.15).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shifting_coefficient: Option<f64>,
+}
+
+/// The Laplacian radius of the textbook (3D), in l0.
+pub const TEXTBOOK_LAPLACIAN_RADIUS: f64 = 3.1;
+
+/// The Laplacian radius of the improved operators under geometry walls, in l0: the
+/// number-density radius of the textbook. Measured against 3.1 (docs/walls.md, "The
+/// Laplacian's radius"): still water, the dam-break front and the walls hold their
+/// targets, the step costs half, and the impact spike is a third.
+pub const COMPACT_LAPLACIAN_RADIUS: f64 = 2.1;
+
+impl Mps {
+    /// The Laplacian radius in l0: the scene's, or where it names none,
+    /// [`COMPACT_LAPLACIAN_RADIUS`] for the improved operators under geometry walls and the
+    /// textbook's [`TEXTBOOK_LAPLACIAN_RADIUS`] otherwise (particle walls keep it: every page
+    /// and snapshot of them was measured with it, and the textbook stays exact).
+    pub fn laplacian_radius(&self) -> f64 {
+        self.laplacian_radius.unwrap_or_else(|| {
+            let improved = self.scheme == Some(SchemePreset::Improved);
+            if improved && self.wall_model == Some(WallModel::Geometry) {
+                COMPACT_LAPLACIAN_RADIUS
+            } else {
+                TEXTBOOK_LAPLACIAN_RADIUS
+            }
+        })
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

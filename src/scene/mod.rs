@@ -16,7 +16,7 @@ pub use crate::particles::InitialParticle;
 pub use aabb::Aabb;
 pub use builtin::{builtin, SCENE_NAMES};
 pub use courant::TimeStepping;
-pub use description::SceneDescription;
+pub use description::{SceneDescription, COMPACT_LAPLACIAN_RADIUS, TEXTBOOK_LAPLACIAN_RADIUS};
 pub use geometry::{estimated_fluid_particles, interior_points, SOLID_LAYERS};
 pub use lattice::LatticeConstants;
 pub use parameters::{Parameters, DIM};
@@ -58,7 +58,7 @@ impl Scene {
         validate(&description, available_memory())?;
         let l0 = description.particles.spacing;
         let m = &description.mps;
-        let constants = LatticeConstants::new(l0, m.density_radius * l0, m.laplacian_radius * l0);
+        let constants = LatticeConstants::new(l0, m.density_radius * l0, m.laplacian_radius() * l0);
         let time = TimeStepping::new(&description, l0, constants.lambda)?;
         let parameters = Parameters::from_description(&description, l0, time.dt_max);
         let scheme = description.mps.scheme();

@@ -62,7 +62,7 @@ impl Parameters {
             restitution: collision.restitution,
             surface_threshold: d.mps.surface_threshold,
             density_radius_ratio: d.mps.density_radius,
-            laplacian_radius_ratio: d.mps.laplacian_radius,
+            laplacian_radius_ratio: d.mps.laplacian_radius(),
             mixed_relaxation: d.mps.mixed_relaxation.unwrap_or(MIXED_RELAXATION),
             shifting_coefficient: d.mps.shifting_coefficient.unwrap_or(SHIFTING_COEFFICIENT),
         }

@@ -112,14 +112,19 @@ pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), 
     }
 
     let m = &scene.mps;
-    positive("mps.laplacian_radius", m.laplacian_radius)?;
-    in_range("mps.laplacian_radius", m.laplacian_radius, 1.0, MAX_RADIUS)?;
+    positive("mps.laplacian_radius", m.laplacian_radius())?;
+    in_range(
+        "mps.laplacian_radius",
+        m.laplacian_radius(),
+        1.0,
+        MAX_RADIUS,
+    )?;
     // The neighbour list is built at the Laplacian radius, so no stage may reach further.
     in_range(
         "mps.density_radius",
         m.density_radius,
         1.0,
-        m.laplacian_radius,
+        m.laplacian_radius(),
     )?;
     if !(m.surface_threshold > 0.0 && m.surface_threshold <= 1.0) {
         return invalid(format!(
@@ -149,14 +154,14 @@ pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), 
     };
     finite_box("tank", &tank)?;
     non_negative("tank.headroom", scene.tank.headroom)?;
-    let radius = m.laplacian_radius * l0;
+    let radius = m.laplacian_radius() * l0;
     for k in 0..3 {
         let extent = tank.max[k] - tank.min[k];
         if extent < radius {
             return invalid(format!(
                 "the tank is {extent} m wide along axis {k}, less than the interaction radius \
                  {radius} m ({} l0): make it larger or the spacing smaller",
-                m.laplacian_radius
+                m.laplacian_radius()
             ));
         }
     }

@@ -8,7 +8,7 @@ use approx::assert_relative_eq;
 
 use super::build_pressure_system;
 use crate::particles::{ParticleType, Particles};
-use crate::scene::{Scene, SceneDescription};
+use crate::scene::{Scene, SceneDescription, COMPACT_LAPLACIAN_RADIUS, TEXTBOOK_LAPLACIAN_RADIUS};
 use crate::scheme::{Preset, Scheme};
 use crate::stages::corrective::moment;
 use crate::stages::Coefficients;
@@ -18,9 +18,10 @@ use crate::walls::{WallGeometry, WallModel};
 /// surface flag, row boundary term, coupling count, and the corrective moment.
 type Fingerprint = HashMap<[i64; 3], (f64, bool, f64, usize, [[f64; 3]; 3])>;
 
-fn fingerprint(model: WallModel) -> Fingerprint {
+fn fingerprint(model: WallModel, laplacian_radius: f64) -> Fingerprint {
     let mut d = SceneDescription::load("dam-break-obstacle").expect("a built-in scene");
     d.particles.spacing = 0.05;
+    d.mps.laplacian_radius = Some(laplacian_radius);
     d.mps.scheme = Some(Preset::Improved);
     d.mps.wall_model = Some(model);
     let scene = Scene::new(d).expect("a valid scene");
@@ -57,9 +58,16 @@ fn fingerprint(model: WallModel) -> Fingerprint {
 
 #[test]
 fn at_rest_geometry_walls_give_the_fluid_what_wall_particles_give_it() {
+    // At the textbook's Laplacian radius and at the compact one geometry walls default to.
+    for radius in [TEXTBOOK_LAPLACIAN_RADIUS, COMPACT_LAPLACIAN_RADIUS] {
+        same_at_radius(radius);
+    }
+}
+
+fn same_at_radius(radius: f64) {
     let (particles, geometry) = (
-        fingerprint(WallModel::Particles),
-        fingerprint(WallModel::Geometry),
+        fingerprint(WallModel::Particles, radius),
+        fingerprint(WallModel::Geometry, radius),
     );
     assert_eq!(particles.len(), geometry.len());
     let boundary_scale = particles.values().fold(0.0_f64, |m, e| m.max(e.2.abs()));
