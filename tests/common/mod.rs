@@ -51,12 +51,13 @@ pub fn runner(scene: Scene, settings: Settings) -> Runner {
     Runner::new(scene, settings).expect("the test configuration is valid")
 }
 
-/// The `[fluid]` (water) and `[mps]` tables of a test scene in TOML: the textbook's radii and
-/// coefficients, after `operators` (`[mps]` keys such as `scheme = "improved"`).
+/// The `[fluid]` (water) and `[mps]` tables of a test scene in TOML: the textbook's
+/// coefficients and the default radii (the Laplacian's left to the scheme and wall model),
+/// after `operators` (`[mps]` keys such as `scheme = "improved"`).
 pub fn water_and_operators(operators: &str) -> String {
     format!(
         "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\ngravity = [0.0, -9.8, 0.0]\n[mps]\n\
-         {operators}\ndensity_radius = 2.1\nlaplacian_radius = 3.1\nsurface_threshold = 0.97\n\
+         {operators}\ndensity_radius = 2.1\nsurface_threshold = 0.97\n\
          relaxation = 0.2\ncompressibility = 0.45e-9\n\
          collision = {{ distance = 0.5, restitution = 0.2 }}\n"
     )
