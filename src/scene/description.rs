@@ -199,7 +199,7 @@ pub const TEXTBOOK_LAPLACIAN_RADIUS: f64 = 3.1;
 /// The Laplacian radius of the improved operators under geometry walls, in l0: the
 /// number-density radius of the textbook. Measured against 3.1 (docs/walls.md, "The
 /// Laplacian's radius"): still water, the dam-break front and the walls hold their
-/// targets, the step costs half, and the impact spike is a third.
+/// targets, a run takes 0.5-0.65 of the time, and the impact spike is a third to a half.
 pub const COMPACT_LAPLACIAN_RADIUS: f64 = 2.1;
 
 impl Mps {
