@@ -346,3 +346,38 @@ fn a_scene_naming_no_solver_gets_pcg_only_for_small_systems_under_geometry_walls
         SolverKind::Pcg
     );
 }
+
+#[test]
+fn a_scene_naming_no_laplacian_radius_gets_the_compact_one_only_for_improved_geometry_walls() {
+    use mps::scene::TEXTBOOK_LAPLACIAN_RADIUS;
+    use mps::scheme::Preset;
+    use mps::walls::WallModel;
+    let at = |scheme: Preset, model: WallModel| {
+        let mut d = SceneDescription::from_toml(&textbook_toml()).unwrap();
+        d.mps.scheme = Some(scheme);
+        d.mps.wall_model = Some(model);
+        d
+    };
+    let compact = at(Preset::Improved, WallModel::Geometry);
+    assert_eq!(
+        compact.mps.laplacian_radius, None,
+        "the built-in scene names none"
+    );
+    assert_eq!(compact.mps.laplacian_radius(), compact.mps.density_radius);
+    for (scheme, model) in [
+        (Preset::Improved, WallModel::Particles),
+        (Preset::Textbook, WallModel::Geometry),
+        (Preset::Textbook, WallModel::Particles),
+    ] {
+        assert_eq!(
+            at(scheme, model).mps.laplacian_radius(),
+            TEXTBOOK_LAPLACIAN_RADIUS
+        );
+    }
+    // A scene that names its radius keeps it, and the run's parameters follow the rule.
+    let mut named = at(Preset::Improved, WallModel::Geometry);
+    named.mps.laplacian_radius = Some(3.1);
+    assert_eq!(named.mps.laplacian_radius(), 3.1);
+    let scene = mps::scene::Scene::new(compact).unwrap();
+    assert_eq!(scene.parameters.laplacian_radius_ratio, 2.1);
+}

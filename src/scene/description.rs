@@ -196,22 +196,19 @@ pub struct Mps {
 /// The Laplacian radius of the textbook (3D), in l0.
 pub const TEXTBOOK_LAPLACIAN_RADIUS: f64 = 3.1;
 
-/// The Laplacian radius of the improved operators under geometry walls, in l0: the
-/// number-density radius of the textbook. Measured against 3.1 (docs/walls.md, "The
-/// Laplacian's radius"): still water, the dam-break front and the walls hold their
-/// targets, a run takes 0.5-0.65 of the time, and the impact spike is a third to a half.
-pub const COMPACT_LAPLACIAN_RADIUS: f64 = 2.1;
-
 impl Mps {
-    /// The Laplacian radius in l0: the scene's, or where it names none,
-    /// [`COMPACT_LAPLACIAN_RADIUS`] for the improved operators under geometry walls and the
-    /// textbook's [`TEXTBOOK_LAPLACIAN_RADIUS`] otherwise (particle walls keep it: every page
-    /// and snapshot of them was measured with it, and the textbook stays exact).
+    /// The Laplacian radius in l0: the scene's, or where it names none, the number-density
+    /// radius for the improved operators under geometry walls (2.1 l0 in the built-in
+    /// scenes) and the textbook's [`TEXTBOOK_LAPLACIAN_RADIUS`] otherwise. Measured against
+    /// 3.1 (docs/walls.md, "The Laplacian's radius"): still water, the dam-break front and
+    /// the walls hold their targets, a run takes 0.5-0.65 of the time, and the impact spike
+    /// is a third to a half. Particle walls keep 3.1: every page and snapshot of them was
+    /// measured with it, and the textbook stays exact.
     pub fn laplacian_radius(&self) -> f64 {
         self.laplacian_radius.unwrap_or_else(|| {
             let improved = self.scheme == Some(SchemePreset::Improved);
             if improved && self.wall_model == Some(WallModel::Geometry) {
-                COMPACT_LAPLACIAN_RADIUS
+                self.density_radius
             } else {
                 TEXTBOOK_LAPLACIAN_RADIUS
             }

@@ -16,7 +16,7 @@ pub use crate::particles::InitialParticle;
 pub use aabb::Aabb;
 pub use builtin::{builtin, SCENE_NAMES};
 pub use courant::TimeStepping;
-pub use description::{SceneDescription, COMPACT_LAPLACIAN_RADIUS, TEXTBOOK_LAPLACIAN_RADIUS};
+pub use description::{SceneDescription, TEXTBOOK_LAPLACIAN_RADIUS};
 pub use geometry::{estimated_fluid_particles, interior_points, SOLID_LAYERS};
 pub use lattice::LatticeConstants;
 pub use parameters::{Parameters, DIM};

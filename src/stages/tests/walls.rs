@@ -8,7 +8,7 @@ use approx::assert_relative_eq;
 
 use super::build_pressure_system;
 use crate::particles::{ParticleType, Particles};
-use crate::scene::{Scene, SceneDescription, COMPACT_LAPLACIAN_RADIUS, TEXTBOOK_LAPLACIAN_RADIUS};
+use crate::scene::{Scene, SceneDescription, TEXTBOOK_LAPLACIAN_RADIUS};
 use crate::scheme::{Preset, Scheme};
 use crate::stages::corrective::moment;
 use crate::stages::Coefficients;
@@ -58,8 +58,9 @@ fn fingerprint(model: WallModel, laplacian_radius: f64) -> Fingerprint {
 
 #[test]
 fn at_rest_geometry_walls_give_the_fluid_what_wall_particles_give_it() {
-    // At the textbook's Laplacian radius and at the compact one geometry walls default to.
-    for radius in [TEXTBOOK_LAPLACIAN_RADIUS, COMPACT_LAPLACIAN_RADIUS] {
+    // At the textbook's Laplacian radius and at the scene's number-density radius, 2.1 l0,
+    // which the improved operators under geometry walls default to.
+    for radius in [TEXTBOOK_LAPLACIAN_RADIUS, 2.1] {
         same_at_radius(radius);
     }
 }
