@@ -167,6 +167,22 @@ pub struct ValidateArgs {
     /// changed in 0.1 % steps; about twenty tell medians 30 % apart).
     #[arg(long, requires = "impact_spread", default_value_t = mps_lab::validation::impact_spread::DEFAULT_RUNS, value_name = "N")]
     pub runs: usize,
+    /// With `--impact-spread`: run this scheme only (repeatable; default both).
+    #[arg(long = "scheme", requires = "impact_spread", value_parser = named::<Preset>(Preset::NAMES))]
+    pub schemes: Vec<Preset>,
+    /// With `--impact-spread`: run this fixed Courant number only (repeatable; default 0.1,
+    /// 0.2 and 0.4).
+    #[arg(long = "courant", requires = "impact_spread", value_name = "C")]
+    pub courants: Vec<f64>,
+    /// With `--impact-spread`: the particle spacing in metres (default 0.015; the issue's
+    /// target spacing is 0.01).
+    #[arg(long, requires = "impact_spread")]
+    pub l0: Option<f64>,
+    /// With `--impact-spread`: an `[mps]` scene key over every run's scheme, as KEY=VALUE
+    /// (repeatable; e.g. `--set regularisation=none --set mixed_relaxation=0.03`), to judge a
+    /// candidate by its ensembles. Write such pages elsewhere with `--out-dir`.
+    #[arg(long, requires = "impact_spread", value_name = "KEY=VALUE")]
+    pub set: Vec<mps::scene::MpsSetting>,
     /// Where the result files go.
     #[arg(long, default_value = "docs/results")]
     pub out_dir: PathBuf,

@@ -70,9 +70,22 @@ pub fn bench(args: &BenchArgs, backend: Backend) -> Result<(), Error> {
 
 pub fn validate(args: &ValidateArgs) -> Result<(), Error> {
     if args.impact_spread {
+        let page = ImpactSpreadOptions::default();
         return impact_spread(&ImpactSpreadOptions {
             out_dir: args.out_dir.clone(),
             runs: args.runs,
+            schemes: if args.schemes.is_empty() {
+                page.schemes
+            } else {
+                args.schemes.clone()
+            },
+            courants: if args.courants.is_empty() {
+                page.courants
+            } else {
+                args.courants.clone()
+            },
+            l0: args.l0.unwrap_or(page.l0),
+            set: args.set.clone(),
         });
     }
     if args.impact {

@@ -22,6 +22,8 @@ use super::wall_pressure::{
 use crate::pages::{render, write_json, write_text, Machine, Slots};
 use crate::template;
 use mps::error::Error;
+use mps::scene::{overlay, MpsSetting};
+use mps::scheme::Preset;
 use mps::walls::WallModel;
 
 /// Runs of each case by default: enough for a median, too few to tell medians 30 % apart
@@ -53,6 +55,88 @@ pub struct ImpactSpreadOptions {
     pub out_dir: PathBuf,
     /// Runs of each scheme at each Courant number (1 ..= [`MAX_RUNS`]).
     pub runs: usize,
+    /// The schemes run (the page's: [`SCHEMES`]).
+    pub schemes: Vec<Preset>,
+    /// The fixed Courant numbers run (the page's: [`COURANTS`]).
+    pub courants: Vec<f64>,
+    /// The spacing (the page's: [`STEP_L0`]).
+    pub l0: f64,
+    /// `[mps]` keys over every run's scheme: a candidate judged by its ensembles.
+    pub set: Vec<MpsSetting>,
+}
+
+impl Default for ImpactSpreadOptions {
+    /// The page's runs, written to docs/results.
+    fn default() -> Self {
+        ImpactSpreadOptions {
+            out_dir: PathBuf::from("docs/results"),
+            runs: DEFAULT_RUNS,
+            schemes: SCHEMES.to_vec(),
+            courants: COURANTS.to_vec(),
+            l0: STEP_L0,
+            set: Vec::new(),
+        }
+    }
+}
+
+impl ImpactSpreadOptions {
+    /// The `[mps]` keys laid over the schemes, as the page names them ("none" without).
+    fn set_text(&self) -> String {
+        if self.set.is_empty() {
+            return "none".to_string();
+        }
+        self.set
+            .iter()
+            .map(|s| format!("`{s}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The command line that runs these options (the page's stamp).
+    pub fn command(&self) -> String {
+        let page = ImpactSpreadOptions::default();
+        let mut c = String::from("mps validate --impact-spread");
+        if self.runs != page.runs {
+            c += &format!(" --runs {}", self.runs);
+        }
+        if self.schemes != page.schemes {
+            for s in &self.schemes {
+                c += &format!(" --scheme {s}");
+            }
+        }
+        if self.courants != page.courants {
+            for x in &self.courants {
+                c += &format!(" --courant {x}");
+            }
+        }
+        if self.l0 != page.l0 {
+            c += &format!(" --l0 {}", self.l0);
+        }
+        for s in &self.set {
+            c += &format!(" --set {}={}", s.key, s.value);
+        }
+        c
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        let bad = |what: String| Err(Error::Config(what));
+        if !(1..=MAX_RUNS).contains(&self.runs) {
+            return bad(format!("--runs {} must lie in 1..={MAX_RUNS}", self.runs));
+        }
+        if self.schemes.is_empty() || self.courants.is_empty() {
+            return bad("the runs need at least one scheme and one Courant number".into());
+        }
+        if let Some(c) = self.courants.iter().find(|c| !(**c > 0.0 && **c <= 1.0)) {
+            return bad(format!("--courant {c} must lie in (0, 1]"));
+        }
+        if !(self.l0 > 0.0 && self.l0 <= 0.05) {
+            return bad(format!(
+                "--l0 {} must lie in (0, 0.05] m (the tank's water column is 0.3 m high)",
+                self.l0
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// One run: a scheme at a Courant number with the gate's speed times `gate_factor`.
@@ -111,31 +195,34 @@ fn median_cell(values: &[f64]) -> String {
 }
 
 pub fn impact_spread(args: &ImpactSpreadOptions) -> Result<(), Error> {
-    if !(1..=MAX_RUNS).contains(&args.runs) {
-        return Err(Error::Config(format!(
-            "--runs {} must lie in 1..={MAX_RUNS}",
-            args.runs
-        )));
-    }
+    args.check()?;
     let factors = gate_factors(args.runs);
+    let (l0, schemes, courants) = (args.l0, &args.schemes, &args.courants);
     eprintln!(
-        "mps validate --impact-spread: textbook and improved, {WALLS} walls, l0 = {STEP_L0}, \
-         Courant {COURANTS:?}, gate speed x {factors:?} (about 4 minutes a run of each \
-         case on 2 cores)"
+        "mps validate --impact-spread: {}, [mps] keys set: {}, {WALLS} walls, \
+         l0 = {l0}, Courant {courants:?}, gate speed x {factors:?} (at l0 = 0.015 about 4 \
+         minutes a gate speed for both schemes and three Courant numbers on 2 cores)",
+        schemes
+            .iter()
+            .map(|s| s.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        args.set_text()
     );
     let experiment = Experiment::load()?;
     let mut runs = Vec::new();
-    for scheme in SCHEMES {
-        for courant in COURANTS {
+    for &scheme in schemes {
+        for &courant in courants {
             for &gate_factor in &factors {
-                let mut d = impact::scene(STEP_L0, courant, WALLS);
+                let mut d = impact::scene(l0, courant, WALLS);
+                d.mps = overlay(&d.mps, &args.set).map_err(Error::Config)?;
                 let gate = d.obstacles.last_mut().expect("the scene's gate");
                 let motion = gate.motion.as_mut().expect("the gate moves");
                 // The same lift, a little faster or slower.
                 motion.velocity = motion.velocity.map(|v| v * gate_factor);
                 motion.end = motion.start + (motion.end - motion.start) / gate_factor;
                 let end = impact_end_time();
-                let run = run_wall_pressure(d, scheme, STEP_L0, end, &experiment, settings())?;
+                let run = run_wall_pressure(d, scheme, l0, end, &experiment, settings())?;
                 eprintln!(
                     "  {scheme}, Courant {courant}, gate x {gate_factor}: sensor 2 peak {:.2} x \
                      the median, {:.0} s",
@@ -154,10 +241,10 @@ pub fn impact_spread(args: &ImpactSpreadOptions) -> Result<(), Error> {
 
 /// Per scheme and Courant number: every run's sensor-2 peak, their median and spread, the
 /// other sensors' medians and the impulse's median.
-fn case_rows(runs: &[SpreadRun]) -> Vec<String> {
+fn case_rows(args: &ImpactSpreadOptions, runs: &[SpreadRun]) -> Vec<String> {
     let mut rows = Vec::new();
-    for scheme in SCHEMES {
-        for courant in COURANTS {
+    for scheme in &args.schemes {
+        for &courant in &args.courants {
             let case: Vec<&SpreadRun> = runs
                 .iter()
                 .filter(|r| r.run.scheme == scheme.name() && r.courant == courant)
@@ -195,8 +282,9 @@ fn case_rows(runs: &[SpreadRun]) -> Vec<String> {
 
 /// Per scheme: how much the median moves between the Courant numbers, against how much one
 /// run's peak does (the unperturbed runs, as docs/results/impact.md reads it).
-fn convergence_rows(runs: &[SpreadRun]) -> Vec<String> {
-    SCHEMES
+fn convergence_rows(args: &ImpactSpreadOptions, runs: &[SpreadRun]) -> Vec<String> {
+    let courants = &args.courants;
+    args.schemes
         .iter()
         .map(|scheme| {
             let at = |courant: f64, single: bool| -> Vec<f64> {
@@ -209,11 +297,11 @@ fn convergence_rows(runs: &[SpreadRun]) -> Vec<String> {
                     .map(|r| r.run.peaks[1].ratio)
                     .collect()
             };
-            let medians: Vec<f64> = COURANTS.iter().map(|&c| median(&at(c, false))).collect();
+            let medians: Vec<f64> = courants.iter().map(|&c| median(&at(c, false))).collect();
             // One run each: NaN where it failed (`median` would drop it and read an empty set
             // as NaN too).
-            let singles: Vec<f64> = COURANTS.iter().map(|&c| median(&at(c, true))).collect();
-            let within: Vec<f64> = COURANTS.iter().map(|&c| spread(&at(c, false))).collect();
+            let singles: Vec<f64> = courants.iter().map(|&c| median(&at(c, true))).collect();
+            let within: Vec<f64> = courants.iter().map(|&c| spread(&at(c, false))).collect();
             let show = |v: &[f64]| {
                 v.iter()
                     .map(|&x| number(x, 2))
@@ -248,13 +336,22 @@ fn report(
             &r.run.failure,
         )
     }));
-    let command = "mps validate --impact-spread";
+    let command = args.command();
     let slots = Slots::new()
-        .set("stamp", machine.stamp(command))
+        .set("stamp", machine.stamp(&command))
         .set("settings", SETTINGS_TEXT)
-        .set("l0", STEP_L0)
+        .set("l0", args.l0)
         .set("walls", WALLS.name())
-        .set("courants", format!("{COURANTS:?}"))
+        .set(
+            "schemes",
+            args.schemes
+                .iter()
+                .map(|s| s.name())
+                .collect::<Vec<_>>()
+                .join(" and "),
+        )
+        .set("set", args.set_text())
+        .set("courants", format!("{:?}", args.courants))
         .set("factors", format!("{factors:?}"))
         .set("end", format!("{:.3}", impact_end_time()))
         .set(
@@ -277,8 +374,8 @@ fn report(
         )
         .set("experiment_impulse", format!("{:.0}", e.impulse[1][1]))
         .set("converged", CONVERGED)
-        .set("case_rows", lines(case_rows(runs)))
-        .set("convergence_rows", lines(convergence_rows(runs)))
+        .set("case_rows", lines(case_rows(args, runs)))
+        .set("convergence_rows", lines(convergence_rows(args, runs)))
         .set(
             "failures",
             if failed.is_empty() {
@@ -296,6 +393,8 @@ fn report(
             "machine": machine,
             "command": command,
             "settings": SETTINGS_TEXT,
+            "l0": args.l0,
+            "mps_set": args.set.iter().map(ToString::to_string).collect::<Vec<_>>(),
             "gate_factors": factors,
             "runs": runs,
         }),
@@ -309,6 +408,47 @@ fn report(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_stamp_names_what_differs_from_the_page() {
+        let page = ImpactSpreadOptions::default();
+        assert_eq!(page.command(), "mps validate --impact-spread");
+        assert_eq!(page.set_text(), "none");
+        let candidate = ImpactSpreadOptions {
+            runs: 20,
+            schemes: vec![Preset::Improved],
+            courants: vec![0.2],
+            set: vec!["regularisation=none".parse().unwrap()],
+            ..page
+        };
+        assert_eq!(
+            candidate.command(),
+            "mps validate --impact-spread --runs 20 --scheme improved --courant 0.2 \
+             --set regularisation=\"none\""
+        );
+        assert_eq!(candidate.set_text(), "`regularisation = \"none\"`");
+        candidate.check().unwrap();
+        for bad in [
+            ImpactSpreadOptions {
+                runs: 0,
+                ..ImpactSpreadOptions::default()
+            },
+            ImpactSpreadOptions {
+                courants: vec![0.0],
+                ..ImpactSpreadOptions::default()
+            },
+            ImpactSpreadOptions {
+                l0: 0.3,
+                ..ImpactSpreadOptions::default()
+            },
+            ImpactSpreadOptions {
+                schemes: vec![],
+                ..ImpactSpreadOptions::default()
+            },
+        ] {
+            assert!(bad.check().is_err(), "{bad:?}");
+        }
+    }
 
     #[test]
     fn the_gate_factors_perturb_in_growing_steps_around_the_unperturbed_run() {
