@@ -187,6 +187,11 @@ pub struct Mps {
     /// value that keeps still water quiet at half the validation step, docs/schemes.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mixed_relaxation: Option<f64>,
+    /// A bound on the mixed source's density deviation, `|n* - n0| <= limit n0`, so that the
+    /// term corrects the slow drift still water needs it for but not an impact's fast
+    /// compression (docs/schemes.md); left out, none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_deviation_limit: Option<f64>,
     /// A of the shifting diffusion `D = A l0^2 dt / sqrt(l0 / |g|)` of one step (left out:
     /// 0.15).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -35,6 +35,8 @@ pub struct Parameters {
     pub laplacian_radius_ratio: f64,
     /// gamma of the density-deviation part of the mixed source.
     pub mixed_relaxation: f64,
+    /// The bound on `|n* - n0| / n0` in the mixed source; `None`: unbounded.
+    pub density_deviation_limit: Option<f64>,
     /// A of the shifting diffusion: a step of dt shifts with `D = A l0^2 dt / t_g`
     /// ([`Parameters::shift_per_step`]).
     pub shifting_coefficient: f64,
@@ -67,6 +69,7 @@ impl Parameters {
             density_radius_ratio: d.mps.density_radius,
             laplacian_radius_ratio: d.mps.laplacian_radius(),
             mixed_relaxation: d.mps.mixed_relaxation.unwrap_or(MIXED_RELAXATION),
+            density_deviation_limit: d.mps.density_deviation_limit,
             shifting_coefficient: d.mps.shifting_coefficient.unwrap_or(SHIFTING_COEFFICIENT),
         }
     }

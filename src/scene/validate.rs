@@ -146,6 +146,13 @@ pub fn validate(scene: &SceneDescription, available: Option<f64>) -> Result<(), 
     if let Some(gamma) = m.mixed_relaxation {
         non_negative("mps.mixed_relaxation", gamma)?;
     }
+    if let Some(limit) = m.density_deviation_limit {
+        if !(limit.is_finite() && limit > 0.0) {
+            return invalid(format!(
+                "mps.density_deviation_limit = {limit} must be a positive fraction of n0"
+            ));
+        }
+    }
     if let Some(a) = m.shifting_coefficient {
         non_negative("mps.shifting_coefficient", a)?;
     }

@@ -61,6 +61,8 @@ pub struct Source<R> {
     pub density: R,
     /// `gamma_m / dt^2 / n0`: the density-deviation part of the mixed source.
     pub mixed: R,
+    /// The largest `|n* - n0|` the mixed source takes (`None`: unbounded).
+    pub mixed_deviation: Option<R>,
 }
 
 impl<R: Real> Coefficients<R> {
@@ -97,6 +99,9 @@ impl<R: Real> Coefficients<R> {
             source: Source {
                 density: r(p.relaxation / (p.dt * p.dt) / k.n0_density),
                 mixed: r(p.mixed_relaxation / (p.dt * p.dt) / k.n0_density),
+                mixed_deviation: p
+                    .density_deviation_limit
+                    .map(|limit| r(limit * k.n0_density)),
             },
             viscosity: (p.kinematic_viscosity != 0.0).then(|| r(p.kinematic_viscosity * laplacian)),
             restitution: r(p.restitution),

@@ -6,7 +6,9 @@
 //!   `Dn/Dt = sum_j w'(r) (r_ij . u_ij) / r = -sum_j (re / r^3) (r_ij . u_ij)`;
 //! - mixed (Tanaka & Masunaga 2010; Kondo & Koshizuka 2011):
 //!   `b_i = -(1/dt) <div u*>_i + gamma_m (n*_i - n0) / (n0 dt^2)`, with the MPS divergence
-//!   `(d/n0) sum_j u_ij . r_ij w / r^2` (corrected by `C_i` with the corrected gradient);
+//!   `(d/n0) sum_j u_ij . r_ij w / r^2` (corrected by `C_i` with the corrected gradient),
+//!   and `n*_i - n0` bounded by `[mps] density_deviation_limit` times n0 where the scene
+//!   names one;
 //! - ECS (Khayyer & Gotoh 2011): HS plus `alpha_i (Dn/Dt)^k / (n0 dt)` and
 //!   `beta_i (n^k - n0) / (n0 dt^2)`, `alpha_i = |n^k - n0| / n0`,
 //!   `beta_i = |dt (Dn/Dt)^k / n0|`, from the last step's number density and rate.
@@ -185,7 +187,12 @@ pub fn source<R: Real>(
                             / c.number_density.n0
                     }
                     Source::Mixed => {
-                        c.source.mixed * (n - c.number_density.n0)
+                        let deviation = n - c.number_density.n0;
+                        let deviation = c
+                            .source
+                            .mixed_deviation
+                            .map_or(deviation, |limit| deviation.max(-limit).min(limit));
+                        c.source.mixed * deviation
                             - c.inverse_dt * divergence(particles, pairs, c, scheme, i)
                     }
                     Source::ErrorCompensating => {
