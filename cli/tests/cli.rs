@@ -50,6 +50,8 @@ fn run_writes_vtu_pvd_csv_log_and_summary() {
     assert_eq!(json["format"], "csr");
     assert_eq!(json["precision"], "f64");
     assert_eq!(json["threads"], 2);
+    // Particle walls, no --skin: the default skin, 0.5 l0.
+    assert_eq!(json["skin"], 0.5);
     assert!(json["cg_iterations_total"].as_u64().unwrap() > 0);
     assert!(json["wall_seconds"].as_f64().unwrap() > 0.0);
     for phase in ["neighbours", "assembly", "solve", "other"] {
@@ -135,6 +137,27 @@ fn no_output_writes_only_the_summary() {
     assert!(!dir.path().join("frames").exists());
     let json: serde_json::Value = serde_json::from_str(&read(&summary)).unwrap();
     assert_eq!(json["precision"], "mixed");
+    assert_eq!(json["skin"], 0.5);
+}
+
+#[test]
+fn the_summary_records_the_skin_the_run_listed_with() {
+    let dir = tempfile::tempdir().unwrap();
+    // Geometry walls list with 0.2 l0 unless told otherwise.
+    for (extra, skin) in [(&[][..], 0.2), (&["--skin", "0.7"][..], 0.7)] {
+        let summary = dir.path().join("s.json");
+        let status = mps()
+            .args(["run", "--l0", "0.075", "--steps", "2", "--no-output"])
+            .args(["--wall-model", "geometry"])
+            .args(extra)
+            .arg("--summary")
+            .arg(&summary)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let json: serde_json::Value = serde_json::from_str(&read(&summary)).unwrap();
+        assert_eq!(json["skin"], skin, "{extra:?}");
+    }
 }
 
 #[test]

@@ -47,6 +47,10 @@ pub struct Summary {
     pub cg_iterations_mean: f64,
     pub cg_iterations_max: usize,
     pub neighbour_rebuilds: usize,
+    /// The neighbour lists' spare radius beyond the Laplacian radius, in l0 (`--skin`; 0 in
+    /// a summary written before it was recorded).
+    #[serde(default)]
+    pub skin: f64,
     /// Largest number of unknowns without a path to the surface in one step.
     pub isolated_max: usize,
     pub unknowns_last: usize,

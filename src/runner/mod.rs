@@ -439,6 +439,7 @@ impl Runner {
             cg_iterations_mean: t.cg_total as f64 / t.steps.max(1) as f64,
             cg_iterations_max: t.cg_max,
             neighbour_rebuilds: self.neighbour_rebuilds(),
+            skin: self.settings.skin,
             isolated_max: t.isolated_max,
             unknowns_last: t.last.pressure.unknowns,
             unknowns_per_fluid: t.last.pressure.unknowns as f64
