@@ -69,6 +69,17 @@ pub fn bench(args: &BenchArgs, backend: Backend) -> Result<(), Error> {
 }
 
 pub fn validate(args: &ValidateArgs) -> Result<(), Error> {
+    // clap leaves `requires` unchecked beside a flag that conflicts with the one required.
+    let spread_only = args.runs != mps_lab::validation::impact_spread::DEFAULT_RUNS
+        || !args.schemes.is_empty()
+        || !args.courants.is_empty()
+        || args.l0.is_some()
+        || !args.set.is_empty();
+    if spread_only && !args.impact_spread {
+        return Err(Error::Config(
+            "--runs, --scheme, --courant, --l0 and --set belong to --impact-spread".into(),
+        ));
+    }
     if args.impact_spread {
         let page = ImpactSpreadOptions::default();
         return impact_spread(&ImpactSpreadOptions {

@@ -321,3 +321,88 @@ fn quick_impact_study_runs_both_schemes_and_wall_models_at_three_steps() {
         }
     }
 }
+
+/// `mps validate --impact-spread` with a candidate key: the runs named, the key in each run's
+/// scene, the stamp naming the flags; l0 = 0.03 at Courant 0.4, two runs, a few seconds.
+#[test]
+fn impact_spread_judges_a_candidate_key_over_the_cases_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = mps()
+        .args([
+            "validate",
+            "--impact-spread",
+            "--runs",
+            "2",
+            "--scheme",
+            "improved",
+        ])
+        .args(["--courant", "0.4", "--l0", "0.03"])
+        .args(["--set", "density_deviation_limit=0.03", "--out-dir"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let md = std::fs::read_to_string(dir.path().join("impact-spread.md")).unwrap();
+    assert!(
+        md.contains(
+            "`mps validate --impact-spread --runs 2 --scheme improved --courant 0.4 --l0 0.03 \
+             --set density_deviation_limit=0.03`"
+        ),
+        "{md}"
+    );
+    assert!(md.contains("`density_deviation_limit = 0.03`"), "{md}");
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("impact-spread.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(v["mps_set"][0], "density_deviation_limit = 0.03");
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for run in runs {
+        assert_eq!(run["scheme"], "improved");
+        assert_eq!(run["courant"], 0.4);
+        assert_eq!(run["l0"], 0.03);
+        assert!(run["failure"].is_null(), "{run}");
+    }
+}
+
+#[test]
+fn impact_spread_refuses_an_unknown_key_before_it_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = mps()
+        .args([
+            "validate",
+            "--impact-spread",
+            "--set",
+            "regularization=none",
+        ])
+        .arg("--out-dir")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("unknown field `regularization`"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("impact-spread.md").exists());
+    // The candidate flags belong to --impact-spread: beside --quick too, where clap's own
+    // check lets them through, they are a configuration error, not ignored.
+    for flag in [["--set", "regularisation=none"], ["--runs", "3"]] {
+        let output = mps()
+            .args(["validate", "--quick"])
+            .args(flag)
+            .arg("--out-dir")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(output.status.code(), Some(2), "{flag:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains("belong to --impact-spread"), "{stderr}");
+    }
+}

@@ -135,6 +135,12 @@ impl ImpactSpreadOptions {
                 self.l0
             ));
         }
+        // A key the scene file would refuse stops the page before its first run.
+        overlay(
+            &impact::scene(self.l0, self.courants[0], WALLS).mps,
+            &self.set,
+        )
+        .map_err(Error::Config)?;
         Ok(())
     }
 }
