@@ -159,12 +159,12 @@ pub struct ValidateArgs {
     pub impact: bool,
     /// The spread of one impact's peak instead (docs/results/impact-spread.md): the same
     /// tank at l0 = 0.015 under geometry walls, both schemes at Courant 0.1 / 0.2 / 0.4,
-    /// each run five times (`--runs`) with the gate's speed changed by up to 0.2 % (about 20
-    /// minutes).
+    /// each run twenty times (`--runs`) with the gate's speed changed by up to 1 % (about an
+    /// hour on 2 cores).
     #[arg(long, conflicts_with_all = ["impact", "quick", "finest"])]
     pub impact_spread: bool,
     /// With `--impact-spread`: runs of each scheme at each Courant number (the gate's speed
-    /// changed in 0.1 % steps; about twenty tell medians 30 % apart).
+    /// changed in 0.1 % steps; twenty pin a geometric mean to 10-20 %).
     #[arg(long, requires = "impact_spread", default_value_t = mps_lab::validation::impact_spread::DEFAULT_RUNS, value_name = "N")]
     pub runs: usize,
     /// With `--impact-spread`: run this scheme only (repeatable; default both).

@@ -1,9 +1,9 @@
 //! `mps validate --impact-spread`: how far one impact's peak moves when nothing that matters
 //! does. Lobovsky et al.'s gated tank ([`super::impact`]) at l0 = [`STEP_L0`] under geometry
 //! walls, each scheme at each Courant number run [`DEFAULT_RUNS`] times (or `--runs`) with
-//! the gate's lift speed changed by 0.1 % steps ([`gate_factors`]: up to 0.2 % for five
-//! runs, it clears the water within 0.3 ms of the unperturbed run; the experiment's lift
-//! times scatter by milliseconds). The experiment's
+//! the gate's lift speed changed by 0.1 % steps ([`gate_factors`]: up to 1 % for twenty
+//! runs, whose 0.13 s lift then ends within 1.3 ms of the unperturbed run's; the
+//! experiment's lift times scatter by milliseconds). The experiment's
 //! Table 2 gives per-run peak statistics over 100 repeats; these runs give the model's own
 //! spread of per-run peaks, and whether their median, unlike one run's peak, settles in the
 //! step. Writes docs/results/impact-spread.md and a JSON file with every run.
@@ -26,9 +26,10 @@ use mps::scene::{overlay, MpsSetting};
 use mps::scheme::Preset;
 use mps::walls::WallModel;
 
-/// Runs of each case by default: enough for a median, too few to tell medians 30 % apart
-/// (docs/schemes.md: the logarithms of five peaks scatter by 0.2-0.7).
-pub const DEFAULT_RUNS: usize = 5;
+/// Runs of each case by default: the logarithms of one case's peaks scatter by 0.2-0.45
+/// (docs/schemes.md), so twenty pin a geometric mean to about 10-20 % (two standard errors);
+/// five misled about which scheme settles in the step.
+pub const DEFAULT_RUNS: usize = 20;
 /// The most runs of a case: the gate's speed then changes by up to 5 %, still far from
 /// another lift.
 pub const MAX_RUNS: usize = 101;
@@ -343,6 +344,14 @@ fn report(
         )
     }));
     let command = args.command();
+    // The unperturbed lift's duration, the same at every spacing and step.
+    let d = impact::scene(args.l0, args.courants[0], WALLS);
+    let motion = d
+        .obstacles
+        .last()
+        .and_then(|gate| gate.motion.as_ref())
+        .expect("the gate moves");
+    let lift = motion.end - motion.start;
     let slots = Slots::new()
         .set("stamp", machine.stamp(&command))
         .set("settings", SETTINGS_TEXT)
@@ -359,6 +368,18 @@ fn report(
         .set("set", args.set_text())
         .set("courants", format!("{:?}", args.courants))
         .set("factors", format!("{factors:?}"))
+        .set("lift", format!("{lift:.3}"))
+        .set(
+            "lift_shift",
+            format!(
+                "{:.2}",
+                1e3 * lift
+                    * factors
+                        .iter()
+                        .map(|f| (1.0 / f - 1.0).abs())
+                        .fold(0.0, f64::max)
+            ),
+        )
         .set("end", format!("{:.3}", impact_end_time()))
         .set(
             "peaks",
@@ -421,7 +442,7 @@ mod tests {
         assert_eq!(page.command(), "mps validate --impact-spread");
         assert_eq!(page.set_text(), "none");
         let candidate = ImpactSpreadOptions {
-            runs: 20,
+            runs: 10,
             schemes: vec![Preset::Improved],
             courants: vec![0.2],
             set: vec!["regularisation=none".parse().unwrap()],
@@ -429,7 +450,7 @@ mod tests {
         };
         assert_eq!(
             candidate.command(),
-            "mps validate --impact-spread --runs 20 --scheme improved --courant 0.2 \
+            "mps validate --impact-spread --runs 10 --scheme improved --courant 0.2 \
              --set regularisation=\"none\""
         );
         assert_eq!(candidate.set_text(), "`regularisation = \"none\"`");
