@@ -1,5 +1,5 @@
 //! The hard cases the solver must survive: still water (and still water for twice the
-//! target's time, where a slow instability has time to grow), a fine lattice at the coarse step,
+//! target's time, where a slow instability has time to grow, with either wall model), a fine lattice at the coarse step,
 //! splashes, no fluid, particles leaving the tank, the pure Laplacian with no surface, and f32
 //! asked for more than it can give, each under the textbook and the improved scheme; and
 //! still water 0.5 m deep, where the improved scheme must meet its accuracy target.
@@ -27,6 +27,7 @@ use mps::scene::description::Block;
 use mps::scene::{dam_break_3d, Scene, SceneDescription};
 use mps::scheme::{NegativePressure, Preset};
 use mps::settings::Settings;
+use mps::walls::WallModel;
 
 #[derive(Clone, Debug)]
 pub struct HardCasesOptions {
@@ -141,6 +142,10 @@ pub fn cases(quick: bool) -> Vec<Case> {
         pick(2.0 * TARGET.l0, TARGET.l0),
         COURANT,
     );
+    // The same under geometry walls, where the walls' share of every sum is precomputed
+    // instead of summed over particles: a slow instability of their own would show here.
+    let mut long_still_geometry = long_still.clone();
+    long_still_geometry.mps.wall_model = Some(WallModel::Geometry);
 
     type Base = (
         &'static str,
@@ -170,6 +175,19 @@ pub fn cases(quick: bool) -> Vec<Case> {
                 "0.5 m deep, l0 = 0.02, 4 s (twice the target's time)"
             },
             long_still,
+            End::Time(2.0 * TARGET.end_time),
+            f64_case,
+            1e-8,
+            stable,
+        ),
+        (
+            "still water, long, geometry walls",
+            if quick {
+                "0.5 m deep, l0 = 0.04, 4 s, walls as geometry"
+            } else {
+                "0.5 m deep, l0 = 0.02, 4 s, walls as geometry"
+            },
+            long_still_geometry,
             End::Time(2.0 * TARGET.end_time),
             f64_case,
             1e-8,
