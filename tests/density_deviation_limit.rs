@@ -5,7 +5,8 @@
 
 mod common;
 
-use mps::particles::ParticleType;
+use common::{relative_l2, still_water_run};
+
 use mps::prelude::*;
 use mps::scene::SceneDescription;
 use mps::scheme::Preset;
@@ -20,25 +21,8 @@ fn still_water(limit: Option<f64>) -> SceneDescription {
     d
 }
 
-/// Largest fluid speed over the last half of `steps` steps, and the fluid pressures at the
-/// end (in particle id order).
 fn run(d: SceneDescription, steps: usize) -> (f64, Vec<f64>) {
-    let scene = Scene::new(d).expect("a valid scene");
-    let mut runner = common::runner(scene, common::default_settings());
-    let mut speed: f64 = 0.0;
-    for step in 0..steps {
-        let report = runner.step().expect("still water steps");
-        if step >= steps / 2 {
-            speed = speed.max(report.diagnostics.max_speed);
-        }
-    }
-    let p = runner.particles();
-    let mut fluid: Vec<(u32, f64)> = (0..p.len())
-        .filter(|&i| p.kind[i] == ParticleType::Fluid)
-        .map(|i| (p.id[i], p.pressure[i]))
-        .collect();
-    fluid.sort_by_key(|f| f.0);
-    (speed, fluid.into_iter().map(|f| f.1).collect())
+    still_water_run(Scene::new(d).expect("a valid scene"), steps)
 }
 
 #[test]
@@ -55,13 +39,7 @@ fn still_water_stays_still_under_a_tight_bound() {
     const STEPS: usize = 300;
     let (_, unbounded) = run(still_water(None), STEPS);
     let (speed, bounded) = run(still_water(Some(0.01)), STEPS);
-    let d: f64 = bounded
-        .iter()
-        .zip(&unbounded)
-        .map(|(a, b)| (a - b).powi(2))
-        .sum();
-    let n: f64 = unbounded.iter().map(|b| b * b).sum();
-    let error = (d / n).sqrt();
+    let error = relative_l2(&bounded, &unbounded);
     // The still-water targets: 1 % pressure, 0.02 m/s.
     assert!(
         error < 0.01,

@@ -6,7 +6,8 @@
 
 mod common;
 
-use mps::particles::ParticleType;
+use common::{relative_l2, still_water_run as run};
+
 use mps::prelude::*;
 use mps::scene::SceneDescription;
 use mps::scheme::Preset;
@@ -21,33 +22,6 @@ fn still_water(sound_speed: Option<f64>, compressibility: Option<f64>) -> Scene 
     d.mps.sound_speed = sound_speed;
     d.mps.compressibility = compressibility;
     Scene::new(d).expect("a valid scene")
-}
-
-/// Largest fluid speed over the last half of `steps` steps, and the fluid pressures at the end
-/// (in particle id order).
-fn run(scene: Scene, steps: usize) -> (f64, Vec<f64>) {
-    let mut runner = common::runner(scene, common::default_settings());
-    let mut speed: f64 = 0.0;
-    for step in 0..steps {
-        let report = runner.step().expect("still water steps");
-        if step >= steps / 2 {
-            speed = speed.max(report.diagnostics.max_speed);
-        }
-    }
-    let p = runner.particles();
-    let mut fluid: Vec<(u32, f64)> = (0..p.len())
-        .filter(|&i| p.kind[i] == ParticleType::Fluid)
-        .map(|i| (p.id[i], p.pressure[i]))
-        .collect();
-    fluid.sort_by_key(|f| f.0);
-    (speed, fluid.into_iter().map(|f| f.1).collect())
-}
-
-/// `|a - b|_2 / |b|_2`.
-fn relative_l2(a: &[f64], b: &[f64]) -> f64 {
-    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
-    let n: f64 = b.iter().map(|y| y * y).sum();
-    (d / n).sqrt()
 }
 
 #[test]

@@ -51,6 +51,33 @@ pub fn runner(scene: Scene, settings: Settings) -> Runner {
     Runner::new(scene, settings).expect("the test configuration is valid")
 }
 
+/// Runs still water for `steps` steps (library defaults): the largest fluid speed over the
+/// last half of them, and the fluid pressures at the end in particle id order.
+pub fn still_water_run(scene: Scene, steps: usize) -> (f64, Vec<f64>) {
+    let mut runner = runner(scene, default_settings());
+    let mut speed: f64 = 0.0;
+    for step in 0..steps {
+        let report = runner.step().expect("still water steps");
+        if step >= steps / 2 {
+            speed = speed.max(report.diagnostics.max_speed);
+        }
+    }
+    let p = runner.particles();
+    let mut fluid: Vec<(u32, f64)> = (0..p.len())
+        .filter(|&i| p.kind[i] == mps::particles::ParticleType::Fluid)
+        .map(|i| (p.id[i], p.pressure[i]))
+        .collect();
+    fluid.sort_by_key(|f| f.0);
+    (speed, fluid.into_iter().map(|f| f.1).collect())
+}
+
+/// `|a - b|_2 / |b|_2`.
+pub fn relative_l2(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
+    let n: f64 = b.iter().map(|y| y * y).sum();
+    (d / n).sqrt()
+}
+
 /// The `[fluid]` (water) and `[mps]` tables of a test scene in TOML: the textbook's
 /// coefficients and the default radii (the Laplacian's left to the scheme and wall model),
 /// after `operators` (`[mps]` keys such as `scheme = "improved"`).
