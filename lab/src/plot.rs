@@ -340,6 +340,11 @@ fn padded(positions: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Draws `plot` to a PNG at `path`.
 pub fn xy_plot(path: &Path, plot: &Plot) -> std::io::Result<()> {
+    // As `pages::write_text` does: a page whose plots come first must not lose its runs to
+    // an output directory that does not exist yet.
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
     register_font();
     let root = BitMapBackend::new(path, (1180, 620)).into_drawing_area();
     root.fill(&WHITE).map_err(io_error)?;
@@ -463,6 +468,17 @@ fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>, plot: &Plot) -> std::io
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_plot_into_a_directory_not_made_yet_makes_it() {
+        let dir = crate::pages::scratch_dir("plot-test").unwrap();
+        let path = dir.join("new").join("deeper").join("plot.png");
+        let mut plot = Plot::new("t", "x", "y");
+        plot.series
+            .push(Series::new("s", Mark::Line, vec![(0.0, 0.0), (1.0, 1.0)]));
+        xy_plot(&path, &plot).unwrap();
+        assert!(std::fs::metadata(&path).unwrap().len() > 0);
+    }
 
     #[test]
     fn ticks_read_as_the_values_a_reader_writes() {
