@@ -1,6 +1,6 @@
 //! The particles of one rank together with the neighbour grid they own.
 
-use mps_kernels::Real;
+use mps_kernels::{Backend, Real};
 
 use crate::decomposition::{transport, Decomposition, Transport};
 use crate::neighbours::{Neighbourhood, Rows, SearchMethod, CELLS_PER_RADIUS};
@@ -24,8 +24,9 @@ pub struct ParticleSet<R> {
 impl<R: Real> ParticleSet<R> {
     /// The scene's particles with a grid over its domain (the list is built on first use),
     /// for lists of the Laplacian radius plus `skin` l0. With solved walls every wall particle
-    /// needs its neighbours; with hydrostatic walls only those near the fluid do.
-    pub fn new(scene: &Scene, search: SearchMethod, skin: f64) -> Self {
+    /// needs its neighbours; with hydrostatic walls only those near the fluid do. The list's
+    /// candidate test runs on `backend`.
+    pub fn new(scene: &Scene, search: SearchMethod, skin: f64, backend: Backend) -> Self {
         let p = &scene.parameters;
         let list_radius = p.laplacian_radius() + skin * p.l0;
         // Without wall particles (geometry walls) every particle is fluid and has a row: no
@@ -40,7 +41,8 @@ impl<R: Real> ParticleSet<R> {
         };
         ParticleSet {
             particles: Particles::from_initial(&scene.particles),
-            neighbourhood: Neighbourhood::new(scene.domain, list_radius, search, rows),
+            neighbourhood: Neighbourhood::new(scene.domain, list_radius, search, rows)
+                .with_backend(backend),
             escaped: 0,
             decomposition: None,
         }

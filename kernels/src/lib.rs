@@ -4,6 +4,7 @@
 //! - [`real`]: f32 / f64 element types and the mixed-precision value loads.
 //! - [`vector`]: dot, norms, axpy-type updates and the fused CG updates, reproducible for any
 //!   thread count.
+//! - [`select`]: the neighbour search's candidate test, the kept indices compacted.
 //! - [`formats`]: dense, CSR, ELL, extended ELL, SELL-C-sigma behind one trait and one row
 //!   builder.
 //! - [`solvers`]: CG preconditioned by Jacobi, multicolour symmetric Gauss-Seidel or
@@ -16,6 +17,7 @@ pub mod grow;
 pub mod memory;
 pub mod precision;
 pub mod real;
+pub mod select;
 pub mod solvers;
 pub mod spmv_cases;
 pub mod synthetic;

@@ -2,11 +2,11 @@
 //! counting sort, so the particles of a row of cells are contiguous in memory and a query
 //! scans a few contiguous ranges; the neighbours come out in ascending order.
 
-use mps_kernels::Real;
+use mps_kernels::select::{select_within, Coordinates};
+use mps_kernels::{Backend, Real};
 use rayon::prelude::*;
 
 use super::list::NeighbourList;
-use crate::compaction::compact;
 use crate::scene::Aabb;
 
 /// Skip a row of cells only if it is clearly out of reach, so that rounding in the pruning
@@ -24,6 +24,17 @@ pub(crate) fn slab_gap(x: f64, lo: f64, size: f64) -> f64 {
 /// which candidates it keeps); it always holds every pair within its radius, and every
 /// stage tests the distance itself.
 pub const LIST_TOLERANCE: f64 = 1e-4;
+
+/// The squared distance an f32 test of coordinates within `extent` of their origin accepts:
+/// wide enough that rounding never drops a pair within `radius` ([`LIST_TOLERANCE`] of it
+/// beyond). A coordinate is off by at most half an f32 ulp of the extent, a difference by
+/// twice that plus its own rounding: far below the tolerance at any spacing a run can hold
+/// in memory.
+pub(crate) fn f32_limit2(radius: f64, extent: f64) -> f32 {
+    let error = 4.0 * f64::from(f32::EPSILON) * extent;
+    let limit = radius * (1.0 + LIST_TOLERANCE).max(1.0 + 8.0 * error / radius);
+    (limit * limit) as f32
+}
 
 /// Rows of cells a list query gathers before it compacts their candidates: (2 reach + 1)^2
 /// at [`super::CELLS_PER_RADIUS`] cells per radius (reach 2); a finer grid compacts in turns.
@@ -47,6 +58,8 @@ pub struct CellGrid {
     near_cell: Vec<bool>,
     /// The f32 coordinates [`CellGrid::fill_list`] tests, kept between rebuilds.
     coordinates: [Vec<f32>; 3],
+    /// The instruction set of the list's candidate test.
+    backend: Backend,
 }
 
 impl CellGrid {
@@ -65,7 +78,13 @@ impl CellGrid {
             has_source: Vec::new(),
             near_cell: Vec::new(),
             coordinates: Default::default(),
+            backend: Backend::detect(),
         }
+    }
+
+    /// The grid with its candidate test on `backend` (the widest this CPU has by default).
+    pub fn with_backend(self, backend: Backend) -> Self {
+        CellGrid { backend, ..self }
     }
 
     fn cells(&self) -> usize {
@@ -248,6 +267,11 @@ impl CellGrid {
         let mut coordinates = std::mem::take(&mut self.coordinates);
         let limit2 = self.compact_positions(positions, radius, &mut coordinates);
         let [xs, ys, zs] = &coordinates;
+        let points = Coordinates {
+            x: xs,
+            y: ys,
+            z: zs,
+        };
         list.rebuild(positions.len(), |i, out| {
             if !has_row(i) {
                 return;
@@ -260,23 +284,13 @@ impl CellGrid {
                 slab_gap(pi[k].as_f64(), lo, self.cell_size)
             };
             let x = pi[0].as_f64();
-            // The contiguous candidate ranges first, then one compaction over all of them.
-            let (xi, yi, zi) = (xs[i], ys[i], zs[i]);
-            let emit = |out: &mut Vec<u32>, ranges: &[(usize, usize)], offers: usize| {
-                compact(out, offers, |kept| {
-                    for &(first, last) in ranges {
-                        let (xr, yr, zr) = (&xs[first..last], &ys[first..last], &zs[first..last]);
-                        for (k, ((&xj, &yj), &zj)) in xr.iter().zip(yr).zip(zr).enumerate() {
-                            let j = first + k;
-                            let (dx, dy, dz) = (xj - xi, yj - yi, zj - zi);
-                            let d2 = dx * dx + dy * dy + dz * dz;
-                            kept.offer(j as u32, (j != i) & (d2 < limit2));
-                        }
-                    }
-                });
+            // The contiguous candidate ranges first, then one test over all of them.
+            let centre = [xs[i], ys[i], zs[i]];
+            let emit = |out: &mut Vec<u32>, ranges: &[(usize, usize)]| {
+                select_within(self.backend, points, ranges, centre, limit2, i, out);
             };
             let mut ranges = [(0usize, 0usize); MAX_ROWS];
-            let (mut count, mut offers) = (0, 0);
+            let mut count = 0;
             for cz in c[2] as isize - reach..=c[2] as isize + reach {
                 if cz < 0 || cz >= self.dims[2] as isize {
                     continue;
@@ -299,15 +313,14 @@ impl CellGrid {
                     let first = self.cell_start[self.index([x_lo, cy, cz])] as usize;
                     let last = self.cell_start[self.index([x_hi, cy, cz]) + 1] as usize;
                     if count == MAX_ROWS {
-                        emit(out, &ranges, offers);
-                        (count, offers) = (0, 0);
+                        emit(out, &ranges);
+                        count = 0;
                     }
                     ranges[count] = (first, last);
                     count += 1;
-                    offers += last - first;
                 }
             }
-            emit(out, &ranges[..count], offers);
+            emit(out, &ranges[..count]);
         });
         self.coordinates = coordinates;
     }
@@ -332,12 +345,7 @@ impl CellGrid {
         let extent = (0..3)
             .map(|k| self.dims[k] as f64 * self.cell_size)
             .fold(0.0, f64::max);
-        // A coordinate is off by at most half an f32 ulp of the extent, a difference by
-        // twice that plus its own rounding: far below the tolerance at any spacing a run
-        // can hold in memory.
-        let error = 4.0 * f64::from(f32::EPSILON) * extent;
-        let limit = radius * (1.0 + LIST_TOLERANCE).max(1.0 + 8.0 * error / radius);
-        (limit * limit) as f32
+        f32_limit2(radius, extent)
     }
 
     /// A new list of radius `radius` (see [`CellGrid::fill_list`]).

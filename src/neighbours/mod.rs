@@ -12,7 +12,7 @@ mod cell_grid;
 mod list;
 
 pub use all_pairs::{all_pairs, all_pairs_into};
-pub(crate) use cell_grid::{slab_gap, PRUNE_SLACK};
+pub(crate) use cell_grid::{f32_limit2, slab_gap, PRUNE_SLACK};
 pub use cell_grid::{CellGrid, LIST_TOLERANCE};
 pub use list::{distance2, NeighbourList};
 
@@ -107,6 +107,15 @@ impl<R: Real> Neighbourhood<R> {
             search,
             rows,
             scratch: Particles::default(),
+        }
+    }
+
+    /// The neighbourhood with its list's candidate test on `backend` (the widest this CPU
+    /// has by default).
+    pub fn with_backend(self, backend: mps_kernels::Backend) -> Self {
+        Neighbourhood {
+            grid: self.grid.with_backend(backend),
+            ..self
         }
     }
 

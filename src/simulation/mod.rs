@@ -129,14 +129,15 @@ impl<R: Real> Simulation<R> {
         skin: f64,
         pressure_solver: Box<dyn PressureSolver<R>>,
     ) -> Self {
-        let mut set = ParticleSet::new(scene, search, skin);
+        let backend = pressure_solver.backend();
+        let mut set = ParticleSet::new(scene, search, skin, backend);
         if scene.scheme.source == Source::ErrorCompensating {
             let n0 = <R as Real>::from_f64(scene.constants.n0_density);
             set.particles.history = vec![[n0, R::zero()]; set.particles.len()];
         }
         let list_radius = set.neighbourhood.list().radius();
         let walls = (scene.walls.as_ref())
-            .map(|shape| WallGeometry::new(shape, &scene.parameters, list_radius));
+            .map(|shape| WallGeometry::new(shape, &scene.parameters, list_radius, backend));
         Simulation {
             parameters: scene.parameters.clone(),
             constants: scene.constants,

@@ -62,6 +62,9 @@ pub trait PressureSolver<R: Real>: Send {
 
     /// `--format` name of the storage.
     fn format(&self) -> &'static str;
+
+    /// The SIMD backend its kernels run on (the run's other kernels share it).
+    fn backend(&self) -> Backend;
 }
 
 /// [`PressureSolver`] for format `F` with values `T`; preconditioner hierarchies in f32.
@@ -142,6 +145,10 @@ where
 
     fn format(&self) -> &'static str {
         F::NAME
+    }
+
+    fn backend(&self) -> Backend {
+        self.backend
     }
 }
 

@@ -6,7 +6,7 @@
 //! the Laplacian radius (Verlet's rule, [`crate::neighbours`]), so does this one, and the sums
 //! read only its points instead of scanning the bins at every step.
 
-use mps_kernels::Real;
+use mps_kernels::{Backend, Real};
 
 use super::solid::{ObstacleSolid, Solid};
 use super::sums::{WallPoints, WallSums};
@@ -47,8 +47,14 @@ impl MovingWall {
 }
 
 impl WallGeometry {
-    /// The walls of `shape` at the scene's radii, for neighbour lists of `list_radius`.
-    pub fn new(shape: &WallShape, parameters: &Parameters, list_radius: f64) -> Self {
+    /// The walls of `shape` at the scene's radii, for neighbour lists of `list_radius`
+    /// whose candidate test runs on `backend`.
+    pub fn new(
+        shape: &WallShape,
+        parameters: &Parameters,
+        list_radius: f64,
+        backend: Backend,
+    ) -> Self {
         let bin = |points: &[[f64; 3]]| {
             WallPoints::new(
                 points,
@@ -56,6 +62,7 @@ impl WallGeometry {
                 parameters.laplacian_radius(),
                 0.5 * list_radius,
             )
+            .with_backend(backend)
         };
         WallGeometry {
             solid: shape.solid.clone(),

@@ -4,10 +4,10 @@
 //! lattice points would give, at any position; interpolating them from a grid instead made
 //! still water move (docs/walls.md).
 
-use mps_kernels::Real;
+use mps_kernels::select::{select_within, Coordinates};
+use mps_kernels::{Backend, Real};
 
-use crate::compaction::compact;
-use crate::neighbours::{distance2, slab_gap, PRUNE_SLACK};
+use crate::neighbours::{distance2, f32_limit2, slab_gap, PRUNE_SLACK};
 use crate::weight::weight;
 
 /// The sums over the virtual wall points `v` within reach of a position `x`, `r = v - x`
@@ -169,6 +169,11 @@ pub struct WallPoints {
     /// from such a bin finds nothing, so it returns without scanning the columns.
     occupied_near: Vec<bool>,
     points: Vec<[f64; 3]>,
+    /// The points relative to `origin` in f32, one array per axis: [`WallPoints::near`]'s
+    /// candidate test.
+    coordinates: [Vec<f32>; 3],
+    /// The instruction set of that test.
+    backend: Backend,
     density_radius: f64,
     laplacian_radius: f64,
 }
@@ -217,6 +222,8 @@ impl WallPoints {
             fill[b] += 1;
         }
         let occupied_near = dilate(&start, dims);
+        let coordinates =
+            std::array::from_fn(|k| sorted.iter().map(|p| (p[k] - origin[k]) as f32).collect());
         WallPoints {
             origin,
             size,
@@ -224,9 +231,17 @@ impl WallPoints {
             start,
             occupied_near,
             points: sorted,
+            coordinates,
+            backend: Backend::detect(),
             density_radius,
             laplacian_radius,
         }
+    }
+
+    /// The points with their candidate test on `backend` (the widest this CPU has by
+    /// default).
+    pub fn with_backend(self, backend: Backend) -> Self {
+        WallPoints { backend, ..self }
     }
 
     /// The sums at `x` over the points within the Laplacian radius.
@@ -270,36 +285,49 @@ impl WallPoints {
         }
     }
 
-    /// Appends to `out` the indices of the points within `radius` of `x`, ascending.
+    /// Appends to `out` the indices of the points within `radius` of `x`, ascending (and
+    /// some up to [`crate::neighbours::LIST_TOLERANCE`] beyond it: the test is in f32, and
+    /// every sum tests the distance itself).
     pub fn near(&self, x: [f64; 3], radius: f64, out: &mut Vec<u32>) {
-        let radius2 = radius * radius;
-        // The columns' ranges first, then one compaction over them.
-        let emit = |out: &mut Vec<u32>, ranges: &[std::ops::Range<u32>], offers: usize| {
-            compact(out, offers, |kept| {
-                for candidates in ranges {
-                    let points = &self.points[candidates.start as usize..candidates.end as usize];
-                    for (k, v) in candidates.clone().zip(points) {
-                        kept.offer(k, distance2(&x, v) < radius2);
-                    }
-                }
-            });
+        // Every point within `radius` of `x` lies in the bins, so `x` within `radius` of them.
+        let extent = (0..3)
+            .map(|k| self.dims[k] as f64 * self.size)
+            .fold(0.0, f64::max);
+        let limit2 = f32_limit2(radius, extent + radius);
+        let centre = std::array::from_fn(|k| (x[k] - self.origin[k]) as f32);
+        let [xs, ys, zs] = &self.coordinates;
+        let points = Coordinates {
+            x: xs,
+            y: ys,
+            z: zs,
+        };
+        // The columns' ranges first, then one test over them.
+        let emit = |out: &mut Vec<u32>, ranges: &[(usize, usize)]| {
+            select_within(
+                self.backend,
+                points,
+                ranges,
+                centre,
+                limit2,
+                usize::MAX,
+                out,
+            );
         };
         const GATHERED: usize = 25;
-        let mut ranges: [std::ops::Range<u32>; GATHERED] = std::array::from_fn(|_| 0..0);
-        let (mut count, mut offers) = (0, 0);
+        let mut ranges = [(0usize, 0usize); GATHERED];
+        let mut count = 0;
         self.for_each_column(x, radius, |candidates| {
             if candidates.is_empty() {
                 return;
             }
             if count == GATHERED {
-                emit(out, &ranges, offers);
-                (count, offers) = (0, 0);
+                emit(out, &ranges);
+                count = 0;
             }
-            offers += candidates.len();
-            ranges[count] = candidates;
+            ranges[count] = (candidates.start as usize, candidates.end as usize);
             count += 1;
         });
-        emit(out, &ranges[..count], offers);
+        emit(out, &ranges[..count]);
     }
 
     #[inline]
@@ -388,6 +416,7 @@ fn dilate(start: &[u32], dims: [usize; 3]) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::neighbours::LIST_TOLERANCE;
 
     const L0: f64 = 0.01;
     const RD: f64 = 2.1 * L0;
@@ -459,7 +488,8 @@ mod tests {
     }
 
     #[test]
-    fn a_query_lists_exactly_the_points_within_its_radius_far_from_the_walls_too() {
+    fn a_query_lists_the_points_within_its_radius_and_none_beyond_the_tolerance_far_from_the_walls_too(
+    ) {
         // The floor and one point 40 l0 above it: the bins between are empty, so most
         // queries there return at once from the occupancy test; each must still find what
         // a scan of every point finds.
@@ -476,13 +506,23 @@ mod tests {
             ];
             let mut listed = Vec::new();
             binned.near(x, radius, &mut listed);
-            let mut found: Vec<[f64; 3]> =
-                listed.iter().map(|&k| binned.points[k as usize]).collect();
+            assert!(listed.windows(2).all(|w| w[0] < w[1]), "ascending");
+            let beyond = radius * (1.0 + LIST_TOLERANCE);
+            let found: Vec<[f64; 3]> = (listed.iter())
+                .map(|&k| binned.points[k as usize])
+                .filter(|v| distance2(&x, v) < radius * radius)
+                .collect();
+            assert!(
+                (listed.iter())
+                    .all(|&k| distance2(&x, &binned.points[k as usize]) < beyond * beyond),
+                "at {x:?}: a point beyond the tolerance"
+            );
             let mut expected: Vec<[f64; 3]> = points
                 .iter()
                 .filter(|v| distance2(&x, v) < radius * radius)
                 .copied()
                 .collect();
+            let mut found = found;
             for set in [&mut found, &mut expected] {
                 set.sort_by(|a, b| a.partial_cmp(b).unwrap());
             }

@@ -28,7 +28,8 @@ fn fingerprint(model: WallModel, laplacian_radius: f64) -> Fingerprint {
     let scheme = Scheme::IMPROVED;
     let p = &scene.parameters;
     let radius = p.laplacian_radius() + 0.5 * p.l0;
-    let mut walls = (scene.walls.as_ref()).map(|shape| WallGeometry::new(shape, p, radius));
+    let mut walls = (scene.walls.as_ref())
+        .map(|shape| WallGeometry::new(shape, p, radius, mps_kernels::Backend::detect()));
     let mut particles = Particles::<f64>::from_initial(&scene.particles);
     let system = build_pressure_system(&scene, &mut particles, radius, &scheme, walls.as_mut());
     let (pairs, unknowns, rows) = (&system.pairs, &system.unknowns, &system.rows);
