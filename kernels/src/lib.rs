@@ -29,6 +29,8 @@ pub use formats::{
     SparseMatrix, FORMAT_NAMES,
 };
 pub use precision::Precision;
+/// pulp's kernel traits, for the pipeline's own bodies compiled per backend ([`Backend::run`]).
+pub use pulp::{Simd, WithSimd};
 pub use real::{Native, Real, Stored};
 pub use solvers::{
     DistributedMultigrid, Distribution, Identity, Jacobi, Multigrid, MultigridOptions,

@@ -35,7 +35,30 @@ pub fn select_within(
     skip: usize,
     out: &mut Vec<u32>,
 ) {
-    backend.run(SelectWithin {
+    struct Select<'a, 'o> {
+        points: Coordinates<'a>,
+        ranges: &'a [(usize, usize)],
+        centre: [f32; 3],
+        limit2: f32,
+        skip: usize,
+        out: &'o mut Vec<u32>,
+    }
+    impl WithSimd for Select<'_, '_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) {
+            select_within_on(
+                simd,
+                self.points,
+                self.ranges,
+                self.centre,
+                self.limit2,
+                self.skip,
+                self.out,
+            )
+        }
+    }
+    backend.run(Select {
         points,
         ranges,
         centre,
@@ -45,57 +68,54 @@ pub fn select_within(
     });
 }
 
-struct SelectWithin<'a, 'o> {
-    points: Coordinates<'a>,
-    ranges: &'a [(usize, usize)],
+/// [`select_within`] inside a kernel already compiled for backend `S` (a caller's own
+/// [`WithSimd`] body, whose set-up then runs on the same instruction set).
+#[inline(always)]
+pub fn select_within_on<S: Simd>(
+    simd: S,
+    points: Coordinates<'_>,
+    ranges: &[(usize, usize)],
     centre: [f32; 3],
     limit2: f32,
     skip: usize,
-    out: &'o mut Vec<u32>,
-}
-
-impl WithSimd for SelectWithin<'_, '_> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: Simd>(self, simd: S) {
-        let lanes = core::mem::size_of::<S::f32s>() / core::mem::size_of::<f32>();
-        let Coordinates { x, y, z } = self.points;
-        let offers: usize = self.ranges.iter().map(|&(a, b)| b.saturating_sub(a)).sum();
-        let start = self.out.len();
-        // A whole register is stored at the next free slot each time: room for one more.
-        self.out.resize(start + offers + lanes, 0);
-        let slots = &mut self.out[start..];
-        let [cx, cy, cz] = self.centre.map(|c| simd.splat_f32s(c));
-        let limit2 = simd.splat_f32s(self.limit2);
-        let mut kept = 0;
-        for &(first, last) in self.ranges {
-            let (xs, ys, zs) = (&x[first..last], &y[first..last], &z[first..last]);
-            let mut at = 0;
-            while at < xs.len() {
-                let n = lanes.min(xs.len() - at);
-                let load = |v: &[f32]| load_partial(simd, &v[at..at + n]);
-                let (dx, dy, dz) = (
-                    simd.sub_f32s(load(xs), cx),
-                    simd.sub_f32s(load(ys), cy),
-                    simd.sub_f32s(load(zs), cz),
-                );
-                let d2 = simd.add_f32s(
-                    simd.add_f32s(simd.mul_f32s(dx, dx), simd.mul_f32s(dy, dy)),
-                    simd.mul_f32s(dz, dz),
-                );
-                let j = first + at;
-                let mut bits = mask_bits(simd, simd.less_than_f32s(d2, limit2));
-                bits &= (1u32 << n) - 1;
-                if (j..j + n).contains(&self.skip) {
-                    bits &= !(1u32 << (self.skip - j));
-                }
-                kept += compress(simd, bits, j as u32, &mut slots[kept..]);
-                at += n;
+    out: &mut Vec<u32>,
+) {
+    let lanes = core::mem::size_of::<S::f32s>() / core::mem::size_of::<f32>();
+    let Coordinates { x, y, z } = points;
+    let offers: usize = ranges.iter().map(|&(a, b)| b.saturating_sub(a)).sum();
+    let start = out.len();
+    // A whole register is stored at the next free slot each time: room for one more.
+    out.resize(start + offers + lanes, 0);
+    let slots = &mut out[start..];
+    let [cx, cy, cz] = centre.map(|c| simd.splat_f32s(c));
+    let limit2 = simd.splat_f32s(limit2);
+    let mut kept = 0;
+    for &(first, last) in ranges {
+        let (xs, ys, zs) = (&x[first..last], &y[first..last], &z[first..last]);
+        let mut at = 0;
+        while at < xs.len() {
+            let n = lanes.min(xs.len() - at);
+            let load = |v: &[f32]| load_partial(simd, &v[at..at + n]);
+            let (dx, dy, dz) = (
+                simd.sub_f32s(load(xs), cx),
+                simd.sub_f32s(load(ys), cy),
+                simd.sub_f32s(load(zs), cz),
+            );
+            let d2 = simd.add_f32s(
+                simd.add_f32s(simd.mul_f32s(dx, dx), simd.mul_f32s(dy, dy)),
+                simd.mul_f32s(dz, dz),
+            );
+            let j = first + at;
+            let mut bits = mask_bits(simd, simd.less_than_f32s(d2, limit2));
+            bits &= (1u32 << n) - 1;
+            if (j..j + n).contains(&skip) {
+                bits &= !(1u32 << (skip - j));
             }
+            kept += compress(simd, bits, j as u32, &mut slots[kept..]);
+            at += n;
         }
-        self.out.truncate(start + kept);
     }
+    out.truncate(start + kept);
 }
 
 /// `Some(token)` when `S` is the instruction-set type `T` (decided at compile time).

@@ -2,8 +2,8 @@
 //! counting sort, so the particles of a row of cells are contiguous in memory and a query
 //! scans a few contiguous ranges; the neighbours come out in ascending order.
 
-use mps_kernels::select::{select_within, Coordinates};
-use mps_kernels::{Backend, Real};
+use mps_kernels::select::{select_within_on, Coordinates};
+use mps_kernels::{Backend, Real, Simd, WithSimd};
 use rayon::prelude::*;
 
 use super::list::NeighbourList;
@@ -273,54 +273,18 @@ impl CellGrid {
             z: zs,
         };
         list.rebuild(positions.len(), |i, out| {
-            if !has_row(i) {
-                return;
+            if has_row(i) {
+                self.backend.run(ListRow {
+                    grid: self,
+                    position: positions[i].map(Real::as_f64),
+                    i,
+                    points,
+                    limit2,
+                    prune2,
+                    reach,
+                    out,
+                });
             }
-            let pi = &positions[i];
-            let c = self.coords(pi);
-            // Distance from the particle to the slab of cells `cell` along axis `k`.
-            let gap = |k: usize, cell: isize| {
-                let lo = self.origin[k] + cell as f64 * self.cell_size;
-                slab_gap(pi[k].as_f64(), lo, self.cell_size)
-            };
-            let x = pi[0].as_f64();
-            // The contiguous candidate ranges first, then one test over all of them.
-            let centre = [xs[i], ys[i], zs[i]];
-            let emit = |out: &mut Vec<u32>, ranges: &[(usize, usize)]| {
-                select_within(self.backend, points, ranges, centre, limit2, i, out);
-            };
-            let mut ranges = [(0usize, 0usize); MAX_ROWS];
-            let mut count = 0;
-            for cz in c[2] as isize - reach..=c[2] as isize + reach {
-                if cz < 0 || cz >= self.dims[2] as isize {
-                    continue;
-                }
-                let gz = gap(2, cz);
-                for cy in c[1] as isize - reach..=c[1] as isize + reach {
-                    if cy < 0 || cy >= self.dims[1] as isize {
-                        continue;
-                    }
-                    let gy = gap(1, cy);
-                    let chord2 = prune2 - gy * gy - gz * gz;
-                    if chord2 < 0.0 {
-                        continue;
-                    }
-                    // Only the cells the sphere's chord along x reaches in this row: a
-                    // neighbour at least `gy`, `gz` away across is within `chord` along x.
-                    let chord = chord2.sqrt();
-                    let (x_lo, x_hi) = (self.coord(0, x - chord), self.coord(0, x + chord));
-                    let (cy, cz) = (cy as usize, cz as usize);
-                    let first = self.cell_start[self.index([x_lo, cy, cz])] as usize;
-                    let last = self.cell_start[self.index([x_hi, cy, cz]) + 1] as usize;
-                    if count == MAX_ROWS {
-                        emit(out, &ranges);
-                        count = 0;
-                    }
-                    ranges[count] = (first, last);
-                    count += 1;
-                }
-            }
-            emit(out, &ranges[..count]);
         });
         self.coordinates = coordinates;
     }
@@ -362,6 +326,80 @@ impl CellGrid {
         let mut list = NeighbourList::new(radius);
         self.fill_list(positions, has_row, &mut list);
         list
+    }
+}
+
+/// One particle's row of the list, compiled for the backend's instruction set as a whole
+/// (the set-up of its rows of cells too, not only the candidate test).
+struct ListRow<'a, 'o> {
+    grid: &'a CellGrid,
+    position: [f64; 3],
+    i: usize,
+    points: Coordinates<'a>,
+    limit2: f32,
+    prune2: f64,
+    reach: isize,
+    out: &'o mut Vec<u32>,
+}
+
+impl WithSimd for ListRow<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) {
+        let ListRow {
+            grid,
+            position: p,
+            i,
+            points,
+            limit2,
+            prune2,
+            reach,
+            out,
+        } = self;
+        let c = grid.coords(&p);
+        // Distance from the particle to the slab of cells `cell` along axis `k`.
+        let gap = |k: usize, cell: isize| {
+            let lo = grid.origin[k] + cell as f64 * grid.cell_size;
+            slab_gap(p[k], lo, grid.cell_size)
+        };
+        // The contiguous candidate ranges first, then one test over all of them.
+        let centre = [points.x[i], points.y[i], points.z[i]];
+        let mut emit = |ranges: &[(usize, usize)]| {
+            select_within_on(simd, points, ranges, centre, limit2, i, out);
+        };
+        let mut ranges = [(0usize, 0usize); MAX_ROWS];
+        let mut count = 0;
+        for cz in c[2] as isize - reach..=c[2] as isize + reach {
+            if cz < 0 || cz >= grid.dims[2] as isize {
+                continue;
+            }
+            let gz = gap(2, cz);
+            for cy in c[1] as isize - reach..=c[1] as isize + reach {
+                if cy < 0 || cy >= grid.dims[1] as isize {
+                    continue;
+                }
+                let gy = gap(1, cy);
+                let chord2 = prune2 - gy * gy - gz * gz;
+                if chord2 < 0.0 {
+                    continue;
+                }
+                // Only the cells the sphere's chord along x reaches in this row: a
+                // neighbour at least `gy`, `gz` away across is within `chord` along x.
+                let chord = chord2.sqrt();
+                let (x_lo, x_hi) = (grid.coord(0, p[0] - chord), grid.coord(0, p[0] + chord));
+                let (cy, cz) = (cy as usize, cz as usize);
+                let first = grid.cell_start[grid.index([x_lo, cy, cz])] as usize;
+                let last = grid.cell_start[grid.index([x_hi, cy, cz]) + 1] as usize;
+                if count == MAX_ROWS {
+                    emit(&ranges);
+                    count = 0;
+                }
+                ranges[count] = (first, last);
+                count += 1;
+            }
+        }
+        emit(&ranges[..count]);
     }
 }
 
