@@ -20,50 +20,44 @@ pub struct Coordinates<'a> {
     pub z: &'a [f32],
 }
 
+/// What a selection keeps: the points other than `skip` whose squared distance to `centre`
+/// is below `limit2`.
+#[derive(Clone, Copy, Debug)]
+pub struct Sphere {
+    pub centre: [f32; 3],
+    pub limit2: f32,
+    pub skip: usize,
+}
+
 /// Appends to `out`, ascending within each range and range after range, the index `j` of
-/// every point of `ranges` (half-open index ranges into `points`) other than `skip` whose
-/// squared distance to `centre` is below `limit2`.
+/// every point of `ranges` (half-open index ranges into `points`) that `sphere` keeps.
 ///
 /// # Panics
 /// If a range reaches beyond the coordinate arrays.
 pub fn select_within(
     backend: Backend,
     points: Coordinates<'_>,
+    sphere: Sphere,
     ranges: &[(usize, usize)],
-    centre: [f32; 3],
-    limit2: f32,
-    skip: usize,
     out: &mut Vec<u32>,
 ) {
     struct Select<'a, 'o> {
         points: Coordinates<'a>,
+        sphere: Sphere,
         ranges: &'a [(usize, usize)],
-        centre: [f32; 3],
-        limit2: f32,
-        skip: usize,
         out: &'o mut Vec<u32>,
     }
     impl WithSimd for Select<'_, '_> {
         type Output = ();
         #[inline(always)]
         fn with_simd<S: Simd>(self, simd: S) {
-            select_within_on(
-                simd,
-                self.points,
-                self.ranges,
-                self.centre,
-                self.limit2,
-                self.skip,
-                self.out,
-            )
+            select_within_on(simd, self.points, self.sphere, self.ranges, self.out)
         }
     }
     backend.run(Select {
         points,
+        sphere,
         ranges,
-        centre,
-        limit2,
-        skip,
         out,
     });
 }
@@ -74,12 +68,15 @@ pub fn select_within(
 pub fn select_within_on<S: Simd>(
     simd: S,
     points: Coordinates<'_>,
+    sphere: Sphere,
     ranges: &[(usize, usize)],
-    centre: [f32; 3],
-    limit2: f32,
-    skip: usize,
     out: &mut Vec<u32>,
 ) {
+    let Sphere {
+        centre,
+        limit2,
+        skip,
+    } = sphere;
     let lanes = core::mem::size_of::<S::f32s>() / core::mem::size_of::<f32>();
     let Coordinates { x, y, z } = points;
     let offers: usize = ranges.iter().map(|&(a, b)| b.saturating_sub(a)).sum();
@@ -324,7 +321,12 @@ mod tests {
                     ([0.5, 0.5, 0.5], 0.0, 0),
                 ] {
                     let mut out = vec![99];
-                    select_within(backend, points, ranges, centre, limit2, skip, &mut out);
+                    let sphere = Sphere {
+                        centre,
+                        limit2,
+                        skip,
+                    };
+                    select_within(backend, points, sphere, ranges, &mut out);
                     let mut expected = vec![99];
                     expected.extend(reference(points, ranges, centre, limit2, skip));
                     assert_eq!(out, expected, "{} {ranges:?} {centre:?}", backend.name());

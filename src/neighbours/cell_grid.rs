@@ -2,7 +2,7 @@
 //! counting sort, so the particles of a row of cells are contiguous in memory and a query
 //! scans a few contiguous ranges; the neighbours come out in ascending order.
 
-use mps_kernels::select::{select_within_on, Coordinates};
+use mps_kernels::select::{select_within_on, Coordinates, Sphere};
 use mps_kernels::{Backend, Real, Simd, WithSimd};
 use rayon::prelude::*;
 
@@ -364,10 +364,13 @@ impl WithSimd for ListRow<'_, '_> {
             slab_gap(p[k], lo, grid.cell_size)
         };
         // The contiguous candidate ranges first, then one test over all of them.
-        let centre = [points.x[i], points.y[i], points.z[i]];
-        let mut emit = |ranges: &[(usize, usize)]| {
-            select_within_on(simd, points, ranges, centre, limit2, i, out);
+        let sphere = Sphere {
+            centre: [points.x[i], points.y[i], points.z[i]],
+            limit2,
+            skip: i,
         };
+        let mut emit =
+            |ranges: &[(usize, usize)]| select_within_on(simd, points, sphere, ranges, out);
         let mut ranges = [(0usize, 0usize); MAX_ROWS];
         let mut count = 0;
         for cz in c[2] as isize - reach..=c[2] as isize + reach {

@@ -4,7 +4,7 @@
 //! lattice points would give, at any position; interpolating them from a grid instead made
 //! still water move (docs/walls.md).
 
-use mps_kernels::select::{select_within, Coordinates};
+use mps_kernels::select::{select_within, Coordinates, Sphere};
 use mps_kernels::{Backend, Real};
 
 use crate::neighbours::{distance2, f32_limit2, slab_gap, PRUNE_SLACK};
@@ -293,8 +293,11 @@ impl WallPoints {
         let extent = (0..3)
             .map(|k| self.dims[k] as f64 * self.size)
             .fold(0.0, f64::max);
-        let limit2 = f32_limit2(radius, extent + radius);
-        let centre = std::array::from_fn(|k| (x[k] - self.origin[k]) as f32);
+        let sphere = Sphere {
+            centre: std::array::from_fn(|k| (x[k] - self.origin[k]) as f32),
+            limit2: f32_limit2(radius, extent + radius),
+            skip: usize::MAX,
+        };
         let [xs, ys, zs] = &self.coordinates;
         let points = Coordinates {
             x: xs,
@@ -303,15 +306,7 @@ impl WallPoints {
         };
         // The columns' ranges first, then one test over them.
         let emit = |out: &mut Vec<u32>, ranges: &[(usize, usize)]| {
-            select_within(
-                self.backend,
-                points,
-                ranges,
-                centre,
-                limit2,
-                usize::MAX,
-                out,
-            );
+            select_within(self.backend, points, sphere, ranges, out);
         };
         const GATHERED: usize = 25;
         let mut ranges = [(0usize, 0usize); GATHERED];
