@@ -19,7 +19,7 @@ use pulp::Simd;
 
 /// `Some(token)` when `S` is the instruction-set type `T` (decided at compile time).
 #[inline(always)]
-fn as_isa<S: Simd, T: Simd>(simd: S) -> Option<T> {
+pub(crate) fn as_isa<S: Simd, T: Simd>(simd: S) -> Option<T> {
     if TypeId::of::<S>() == TypeId::of::<T>() {
         // SAFETY: S and T are the same type.
         Some(unsafe { core::mem::transmute_copy(&simd) })
@@ -254,7 +254,8 @@ trait HardwareGather: Sized {
 
 /// `LANE_MASK[8 - len..]` starts with `len` all-ones lanes followed by zeros (AVX2 masks).
 #[cfg(target_arch = "x86_64")]
-static LANE_MASK_32: [i32; 16] = [-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0];
+pub(crate) static LANE_MASK_32: [i32; 16] =
+    [-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0];
 #[cfg(target_arch = "x86_64")]
 static LANE_MASK_64: [i64; 8] = [-1, -1, -1, -1, 0, 0, 0, 0];
 

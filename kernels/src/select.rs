@@ -11,6 +11,8 @@
 use pulp::{Simd, WithSimd};
 
 use crate::backend::Backend;
+#[cfg(target_arch = "x86_64")]
+use crate::real::{as_isa, LANE_MASK_32};
 
 /// Points stored one coordinate array per axis.
 #[derive(Clone, Copy, Debug)]
@@ -115,17 +117,6 @@ pub fn select_within_on<S: Simd>(
     out.truncate(start + kept);
 }
 
-/// `Some(token)` when `S` is the instruction-set type `T` (decided at compile time).
-#[inline(always)]
-fn as_isa<S: Simd, T: Simd>(simd: S) -> Option<T> {
-    if core::any::TypeId::of::<S>() == core::any::TypeId::of::<T>() {
-        // SAFETY: S and T are the same type.
-        Some(unsafe { core::mem::transmute_copy(&simd) })
-    } else {
-        None
-    }
-}
-
 /// Loads `v.len() <= lanes` values, zero-filling the rest: a masked load on AVX2 and
 /// AVX-512 (pulp's partial loads jump through a table of stubs, a mispredicted branch on
 /// ranges whose lengths vary).
@@ -143,9 +134,10 @@ fn load_partial<S: Simd>(simd: S, v: &[f32]) -> S::f32s {
         }
         if let Some(v3) = as_isa::<S, pulp::x86::V3>(simd) {
             assert!(v.len() <= 8);
-            // SAFETY: `LANE_MASK[8 - len..]` is 8 lanes, the first `len` all-ones.
-            let mask: core::arch::x86_64::__m256i =
-                unsafe { core::ptr::read_unaligned(LANE_MASK[8 - v.len()..].as_ptr() as *const _) };
+            // SAFETY: `LANE_MASK_32[8 - len..]` is 8 lanes, the first `len` all-ones.
+            let mask: core::arch::x86_64::__m256i = unsafe {
+                core::ptr::read_unaligned(LANE_MASK_32[8 - v.len()..].as_ptr() as *const _)
+            };
             // SAFETY: the mask reads only the `v.len()` values of `v`.
             let lanes = unsafe { v3.avx._mm256_maskload_ps(v.as_ptr(), mask) };
             // SAFETY: V3's f32s is a plain 256-bit register.
@@ -154,10 +146,6 @@ fn load_partial<S: Simd>(simd: S, v: &[f32]) -> S::f32s {
     }
     simd.partial_load_f32s(v)
 }
-
-/// `LANE_MASK[8 - len..][..8]` starts with `len` all-ones lanes (AVX2's masked loads).
-#[cfg(target_arch = "x86_64")]
-static LANE_MASK: [i32; 16] = [-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0];
 
 /// The comparison mask as one bit a lane, lane 0 lowest.
 #[inline(always)]

@@ -503,7 +503,7 @@ mod tests {
             binned.near(x, radius, &mut listed);
             assert!(listed.windows(2).all(|w| w[0] < w[1]), "ascending");
             let beyond = radius * (1.0 + LIST_TOLERANCE);
-            let found: Vec<[f64; 3]> = (listed.iter())
+            let mut found: Vec<[f64; 3]> = (listed.iter())
                 .map(|&k| binned.points[k as usize])
                 .filter(|v| distance2(&x, v) < radius * radius)
                 .collect();
@@ -517,7 +517,6 @@ mod tests {
                 .filter(|v| distance2(&x, v) < radius * radius)
                 .copied()
                 .collect();
-            let mut found = found;
             for set in [&mut found, &mut expected] {
                 set.sort_by(|a, b| a.partial_cmp(b).unwrap());
             }
