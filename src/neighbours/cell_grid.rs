@@ -187,6 +187,11 @@ impl CellGrid {
         &self.order
     }
 
+    /// The order of the last [`CellGrid::sort`]: `order()[new] = old`.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
     /// Per particle (at `positions`, in the order of the last [`CellGrid::sort`]): whether a
     /// particle that `is_source` accepts lies in its cell or in a cell up to `radius` away.
     pub fn near<R: Real>(

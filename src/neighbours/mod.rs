@@ -146,6 +146,12 @@ impl<R: Real> Neighbourhood<R> {
         &self.built_at
     }
 
+    /// The last rebuild's renumbering: particle `i` was particle `previous_index()[i]` before
+    /// it.
+    pub fn previous_index(&self) -> &[u32] {
+        self.grid.order()
+    }
+
     /// Whether the list still holds every pair within `radius` at the current positions.
     pub fn covers(&self, particles: &Particles<R>, radius: f64) -> bool {
         if self.built_at.len() != particles.len() {

@@ -4,7 +4,12 @@
 //! The walls never move, so the points near each fluid particle are listed with the fluid's
 //! neighbour list, at its radius and at the positions it was built at: while that list covers
 //! the Laplacian radius (Verlet's rule, [`crate::neighbours`]), so does this one, and the sums
-//! read only its points instead of scanning the bins at every step.
+//! read only its points instead of scanning the bins at every step. A particle that has moved
+//! less than half the skin since its row was listed keeps the row through a rebuild
+//! ([`WallGeometry::refresh`]): the fluid list is rebuilt for its fastest particles, and most
+//! of those by the walls are slower.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use mps_kernels::{Backend, Real};
 
@@ -12,7 +17,7 @@ use super::solid::{ObstacleSolid, Solid};
 use super::sums::{WallPoints, WallSums};
 use super::WallShape;
 use crate::chunked_rows::ChunkedRows;
-use crate::neighbours::Neighbourhood;
+use crate::neighbours::{distance2, Neighbourhood};
 use crate::particles::{ParticleType, Particles};
 use crate::scene::description::Motion;
 use crate::scene::Parameters;
@@ -20,13 +25,36 @@ use crate::scene::Parameters;
 pub struct WallGeometry {
     solid: Solid,
     points: WallPoints,
-    /// Per particle, the points within the list radius of where the neighbour list was built
-    /// (fluid particles only).
-    near: ChunkedRows<u32, ()>,
+    /// Per particle, the points within the list radius of where its row was listed (fluid
+    /// particles only).
+    near: ChunkedRows<u32, Listed>,
+    /// The rows of the rebuild before, which rows of `near` are copied from.
+    previous: ChunkedRows<u32, Listed>,
     /// The neighbour-list rebuild `near` belongs to.
     near_rebuild: Option<usize>,
     /// The moving obstacles (`crate::walls::motion`), read where they are now.
     bodies: Vec<MovingWall>,
+}
+
+/// Whose row of wall points it is and where it was listed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Listed {
+    id: u32,
+    at: [f64; 3],
+}
+
+impl Listed {
+    /// A particle without a row: never kept.
+    const NONE: Listed = Listed {
+        id: u32::MAX,
+        at: [f64::NAN; 3],
+    };
+}
+
+impl Default for Listed {
+    fn default() -> Self {
+        Listed::NONE
+    }
 }
 
 /// A moving obstacle: its points and solid at its place in the scene, its path, and where
@@ -68,6 +96,7 @@ impl WallGeometry {
             solid: shape.solid.clone(),
             points: bin(&shape.points),
             near: ChunkedRows::default(),
+            previous: ChunkedRows::default(),
             near_rebuild: None,
             bodies: (shape.bodies.iter())
                 .map(|b| MovingWall {
@@ -90,19 +119,44 @@ impl WallGeometry {
         }
     }
 
-    /// Lists the points near each fluid particle again if `hood` was rebuilt since.
-    pub fn refresh<R: Real>(&mut self, particles: &Particles<R>, hood: &Neighbourhood<R>) {
+    /// Lists the points near each fluid particle again if `hood` was rebuilt since. A
+    /// particle within half the skin of where its row of the rebuild before was listed keeps
+    /// that row: the points never move, so it still holds every point within the Laplacian
+    /// radius of wherever Verlet's rule lets the particle go before the next rebuild, and the
+    /// sums over it (a superset, ascending, every point's distance tested) are the same bits.
+    /// Returns how many rows were kept.
+    pub fn refresh<R: Real>(&mut self, particles: &Particles<R>, hood: &Neighbourhood<R>) -> usize {
         if self.near_rebuild == Some(hood.rebuilds()) {
-            return;
+            return 0;
         }
-        let (points, radius) = (&self.points, hood.list().radius());
-        let (built_at, kind) = (hood.built_at(), &particles.kind);
+        // Only the rebuild just before was renumbered along with this one's particles.
+        let follows = self.near_rebuild.map(|r| r + 1) == Some(hood.rebuilds());
+        std::mem::swap(&mut self.near, &mut self.previous);
+        let (points, previous) = (&self.points, &self.previous);
+        let radius = hood.list().radius();
+        let keep = 0.5 * (radius - points.laplacian_radius());
+        let (built_at, kind, id) = (hood.built_at(), &particles.kind, &particles.id);
+        let previous_index = hood.previous_index();
+        let kept = AtomicUsize::new(0);
         self.near.rebuild(built_at.len(), |i, out| {
-            if hood.has_row(i) && kind[i] == ParticleType::Fluid {
-                points.near(built_at[i].map(Real::as_f64), radius, out);
+            if !hood.has_row(i) || kind[i] != ParticleType::Fluid {
+                return Listed::NONE;
             }
+            let at = built_at[i].map(Real::as_f64);
+            let old = previous_index[i] as usize;
+            if follows && old < previous.len() {
+                let listed = *previous.datum(old);
+                if listed.id == id[i] && distance2(&at, &listed.at) <= keep * keep {
+                    out.extend_from_slice(previous.row(old));
+                    kept.fetch_add(1, Ordering::Relaxed);
+                    return listed;
+                }
+            }
+            points.near(at, radius, out);
+            Listed { id: id[i], at }
         });
         self.near_rebuild = Some(hood.rebuilds());
+        kept.into_inner()
     }
 
     /// The signed distance to the nearest wall at `x`, the normal there and the wall's
@@ -145,5 +199,58 @@ impl WallGeometry {
         }
         let r = <R as Real>::from_f64;
         (r(l), moving.map(r))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbours::SearchMethod;
+    use crate::particle_set::ParticleSet;
+    use crate::scene::{Scene, SceneDescription};
+    use crate::walls::WallModel;
+
+    #[test]
+    fn rows_kept_through_a_rebuild_give_the_sums_of_a_fresh_listing() {
+        let mut d = SceneDescription::load("dam-break-obstacle").expect("a built-in scene");
+        d.particles.spacing = 0.05;
+        d.mps.wall_model = Some(WallModel::Geometry);
+        let scene = Scene::new(d).expect("a valid scene");
+        let p = &scene.parameters;
+        let skin = 0.2;
+        let backend = Backend::detect();
+        let mut set = ParticleSet::<f64>::new(&scene, SearchMethod::CellGrid, skin, backend);
+        let list_radius = p.laplacian_radius() + skin * p.l0;
+        let shape = scene.walls.as_ref().expect("geometry walls");
+        let mut walls = WallGeometry::new(shape, p, list_radius, backend);
+        set.neighbourhood.rebuild(&mut set.particles);
+        assert_eq!(walls.refresh(&set.particles, &set.neighbourhood), 0);
+        // Every third particle moves by 0.3 l0, beyond half the skin; the rest by 0.09 l0.
+        let step = |i: usize, length: f64| {
+            let a = 0.7 * i as f64;
+            [a.cos() * a.sin(), a.sin() * a.sin(), a.cos()].map(|u| u * length * p.l0)
+        };
+        let fluid: Vec<usize> = set.particles.indices_of(ParticleType::Fluid).collect();
+        for &i in &fluid {
+            let length = if i % 3 == 0 { 0.3 } else { 0.09 };
+            let d = step(i, length);
+            (0..3).for_each(|k| set.particles.position[i][k] += d[k]);
+        }
+        set.neighbourhood.rebuild(&mut set.particles);
+        let kept = walls.refresh(&set.particles, &set.neighbourhood);
+        assert!(
+            kept > fluid.len() / 3,
+            "{kept} of {} rows kept",
+            fluid.len()
+        );
+        let mut fresh = WallGeometry::new(shape, p, list_radius, backend);
+        fresh.refresh(&set.particles, &set.neighbourhood);
+        // Anywhere Verlet's rule lets a particle go before the next rebuild: half the skin.
+        for i in set.particles.indices_of(ParticleType::Fluid) {
+            let d = step(i + 1, 0.5 * skin);
+            let x: [f64; 3] = std::array::from_fn(|k| set.particles.position[i][k] + d[k]);
+            assert_eq!(walls.sums(i, &x), fresh.sums(i, &x), "particle {i}");
+            assert_eq!(walls.viscous(i, &x), fresh.viscous(i, &x), "particle {i}");
+        }
     }
 }

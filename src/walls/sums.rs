@@ -244,6 +244,11 @@ impl WallPoints {
         WallPoints { backend, ..self }
     }
 
+    /// The radius beyond which a point adds nothing to any sum.
+    pub fn laplacian_radius(&self) -> f64 {
+        self.laplacian_radius
+    }
+
     /// The sums at `x` over the points within the Laplacian radius.
     pub fn sums(&self, x: [f64; 3]) -> WallSums {
         let mut values = [0.0; VALUES];
