@@ -52,6 +52,9 @@ pub fn collision<R: Real>(
     after: &mut Vec<[R; 3]>,
 ) {
     let reach2 = <R as Real>::from_f64(reach.powi(2));
+    // A particle meets its mirror image only within half the reach of a wall (a margin
+    // beyond it for the working precision's rounding of the distance).
+    let mirror_reach = 0.5 * reach * (1.0 + 1e-6);
     let share = share(model, c);
     let pos = &particles.position;
     let vel = &particles.velocity;
@@ -84,7 +87,7 @@ pub fn collision<R: Real>(
                         }
                     }
                 }
-                if let Some(walls) = walls {
+                if let Some(walls) = walls.filter(|w| !w.is_farther_than(&pos[i], mirror_reach)) {
                     let (distance, n, wall) = walls.surface(&pos[i]);
                     let gap = distance + distance;
                     let approach = -(0..3).fold(R::zero(), |s, k| s + (ui[k] - wall[k]) * n[k]);

@@ -13,6 +13,9 @@ use crate::stages::movement::for_each_fluid_state;
 /// Puts every fluid particle inside a wall back on the wall's surface.
 pub fn keep_out<R: Real>(particles: &mut Particles<R>, walls: &WallGeometry) {
     for_each_fluid_state(particles, |_, x, u| {
+        if walls.is_farther_than(x, 0.0) {
+            return;
+        }
         // In a corner the surface of the nearest wall may lie inside the other one: up to
         // one projection per wall meeting there.
         for _ in 0..3 {

@@ -159,6 +159,14 @@ impl WallGeometry {
         kept.into_inner()
     }
 
+    /// Whether the signed distance at `x` ([`WallGeometry::surface`]) is surely above
+    /// `margin`.
+    pub fn is_farther_than<R: Real>(&self, x: &[R; 3], margin: f64) -> bool {
+        let x = x.map(Real::as_f64);
+        self.solid.is_farther_than(x, margin)
+            && (self.bodies.iter()).all(|b| b.solid.is_farther_than(b.at_rest(x), margin))
+    }
+
     /// The signed distance to the nearest wall at `x`, the normal there and the wall's
     /// velocity.
     pub fn surface<R: Real>(&self, x: &[R; 3]) -> (R, [R; 3], [R; 3]) {

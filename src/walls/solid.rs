@@ -39,6 +39,18 @@ impl Cuboid {
         normal[axis] = sign(axis);
         (q[axis], normal)
     }
+
+    /// Whether `x` lies more than `margin` inside the box along every axis (its distance
+    /// below `-margin`).
+    fn holds_deeper_than(&self, x: [f64; 3], margin: f64) -> bool {
+        (0..3).all(|k| x[k] > self.min[k] + margin && x[k] < self.max[k] - margin)
+    }
+
+    /// Whether `x` lies more than `margin` outside the box along some axis (its distance
+    /// above `margin`).
+    fn is_farther_than(&self, x: [f64; 3], margin: f64) -> bool {
+        (0..3).any(|k| x[k] < self.min[k] - margin || x[k] > self.max[k] + margin)
+    }
 }
 
 /// The walls: an open-top tank (the `outer` box less the `inner` one, open upwards) and
@@ -89,6 +101,14 @@ impl MeshWall {
             min: centre.map(|v| v - 0.5 * self.l0),
             max: centre.map(|v| v + 0.5 * self.l0),
         }
+    }
+
+    /// Whether `x` is more than `margin` from every cube: beyond the mesh's bounds, which
+    /// hold the cubes' centres, by half a spacing and `margin`.
+    fn is_farther_than(&self, x: [f64; 3], margin: f64) -> bool {
+        let [lo, hi] = self.mesh.bounds;
+        let reach = 0.5 * self.l0 + margin;
+        (0..3).any(|k| x[k] < lo[k] - reach || x[k] > hi[k] + reach)
     }
 
     /// The signed distance to the cubes' union where it is below half a spacing (`None`
@@ -152,6 +172,15 @@ impl ObstacleSolid {
             ObstacleSolid::Mesh(m) => m.distance(x),
         }
     }
+
+    /// Whether `x` is surely more than `margin` from the obstacle (its distance, where
+    /// [`ObstacleSolid::distance`] gives one, above `margin`).
+    pub fn is_farther_than(&self, x: [f64; 3], margin: f64) -> bool {
+        match self {
+            ObstacleSolid::Box(b) => b.is_farther_than(x, margin),
+            ObstacleSolid::Mesh(m) => m.is_farther_than(x, margin),
+        }
+    }
 }
 
 impl Solid {
@@ -174,6 +203,15 @@ impl Solid {
             }
         }
         best
+    }
+
+    /// Whether [`Solid::distance`] at `x` is surely above `margin`: a test of a few
+    /// comparisons, true for most of the fluid, so that the stages that act only near a
+    /// wall skip the distance there (the tank's interior shrunk by `margin`, every obstacle's
+    /// bounds grown by it).
+    pub fn is_farther_than(&self, x: [f64; 3], margin: f64) -> bool {
+        self.inner.holds_deeper_than(x, margin)
+            && self.obstacles.iter().all(|o| o.is_farther_than(x, margin))
     }
 }
 
@@ -228,5 +266,37 @@ mod tests {
         // Above the rim, outside the tank: the distance to the rim's edge.
         let (d, _) = s.distance([1.2, 1.3, 0.5]);
         assert!((d - 0.3).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn a_point_said_to_be_farther_than_a_margin_is() {
+        let s = tank();
+        let mut seed = 7_u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for margin in [0.0, 0.05, 0.2] {
+            let mut farther = 0;
+            for _ in 0..20_000 {
+                let x = [2.2 * next() - 0.6, 1.8 * next() - 0.6, 2.2 * next() - 0.6];
+                let d = s.distance(x).0;
+                if s.is_farther_than(x, margin) {
+                    farther += 1;
+                    assert!(d > margin, "{x:?}: {d} within {margin}");
+                }
+                // Inside the tank, beyond the margin's reach of its walls and the obstacle's
+                // bounds, the test must say so.
+                let clear = (0..3).all(|k| x[k] > margin && x[k] < 1.0 - margin)
+                    && (0..3).any(|k| {
+                        let (lo, hi) = ([0.4, 0.0, 0.4][k], [0.6, 0.2, 0.6][k]);
+                        x[k] < lo - margin || x[k] > hi + margin
+                    });
+                assert!(!clear || s.is_farther_than(x, margin), "{x:?}");
+            }
+            assert!(farther > 500, "{farther} of 20000 at {margin}");
+        }
     }
 }
