@@ -9,8 +9,6 @@
 //! ([`WallGeometry::refresh`]): the fluid list is rebuilt for its fastest particles, and most
 //! of those by the walls are slower.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use mps_kernels::{Backend, Real};
 
 use super::solid::{ObstacleSolid, Solid};
@@ -124,10 +122,9 @@ impl WallGeometry {
     /// that row: the points never move, so it still holds every point within the Laplacian
     /// radius of wherever Verlet's rule lets the particle go before the next rebuild, and the
     /// sums over it (a superset, ascending, every point's distance tested) are the same bits.
-    /// Returns how many rows were kept.
-    pub fn refresh<R: Real>(&mut self, particles: &Particles<R>, hood: &Neighbourhood<R>) -> usize {
+    pub fn refresh<R: Real>(&mut self, particles: &Particles<R>, hood: &Neighbourhood<R>) {
         if self.near_rebuild == Some(hood.rebuilds()) {
-            return 0;
+            return;
         }
         // Only the rebuild just before was renumbered along with this one's particles.
         let follows = self.near_rebuild.map(|r| r + 1) == Some(hood.rebuilds());
@@ -137,7 +134,6 @@ impl WallGeometry {
         let keep = 0.5 * (radius - points.laplacian_radius());
         let (built_at, kind, id) = (hood.built_at(), &particles.kind, &particles.id);
         let previous_index = hood.previous_index();
-        let kept = AtomicUsize::new(0);
         self.near.rebuild(built_at.len(), |i, out| {
             if !hood.has_row(i) || kind[i] != ParticleType::Fluid {
                 return Listed::NONE;
@@ -148,7 +144,6 @@ impl WallGeometry {
                 let listed = *previous.datum(old);
                 if listed.id == id[i] && distance2(&at, &listed.at) <= keep * keep {
                     out.extend_from_slice(previous.row(old));
-                    kept.fetch_add(1, Ordering::Relaxed);
                     return listed;
                 }
             }
@@ -156,7 +151,17 @@ impl WallGeometry {
             Listed { id: id[i], at }
         });
         self.near_rebuild = Some(hood.rebuilds());
-        kept.into_inner()
+    }
+
+    /// Rows kept through the last refresh: listed elsewhere than where the list was built.
+    #[cfg(test)]
+    fn kept_rows<R: Real>(&self, hood: &Neighbourhood<R>) -> usize {
+        (0..self.near.len())
+            .filter(|&i| {
+                let at = self.near.datum(i).at;
+                !at[0].is_nan() && at != hood.built_at()[i].map(Real::as_f64)
+            })
+            .count()
     }
 
     /// Whether the signed distance at `x` ([`WallGeometry::surface`]) is surely above
@@ -232,7 +237,8 @@ mod tests {
         let shape = scene.walls.as_ref().expect("geometry walls");
         let mut walls = WallGeometry::new(shape, p, list_radius, backend);
         set.neighbourhood.rebuild(&mut set.particles);
-        assert_eq!(walls.refresh(&set.particles, &set.neighbourhood), 0);
+        walls.refresh(&set.particles, &set.neighbourhood);
+        assert_eq!(walls.kept_rows(&set.neighbourhood), 0);
         // Every third particle moves by 0.3 l0, beyond half the skin; the rest by 0.09 l0.
         let step = |i: usize, length: f64| {
             let a = 0.7 * i as f64;
@@ -245,7 +251,8 @@ mod tests {
             (0..3).for_each(|k| set.particles.position[i][k] += d[k]);
         }
         set.neighbourhood.rebuild(&mut set.particles);
-        let kept = walls.refresh(&set.particles, &set.neighbourhood);
+        walls.refresh(&set.particles, &set.neighbourhood);
+        let kept = walls.kept_rows(&set.neighbourhood);
         assert!(
             kept > fluid.len() / 3,
             "{kept} of {} rows kept",

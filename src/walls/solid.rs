@@ -114,9 +114,8 @@ impl MeshWall {
     /// The signed distance to the cubes' union where it is below half a spacing (`None`
     /// further out); inside, to the nearest face that no other cube covers.
     fn distance(&self, x: [f64; 3]) -> Option<(f64, [f64; 3])> {
-        let [lo, hi] = self.mesh.bounds;
-        let reach = 2.0 * self.l0;
-        if (0..3).any(|k| x[k] < lo[k] - reach || x[k] > hi[k] + reach) {
+        // Beyond 1.5 l0 of every cube (2 l0 of the bounds) nothing is within half a spacing.
+        if self.is_farther_than(x, 1.5 * self.l0) {
             return None;
         }
         let here: [i64; 3] =
