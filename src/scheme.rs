@@ -255,7 +255,7 @@ impl Scheme {
         walls: WallPressure::MirroredFromFluid,
         wall_velocity: WallVelocity::Rest,
         negative_pressure: NegativePressure::Bounded,
-        regularisation: Regularisation::Shifting,
+        regularisation: Regularisation::ShiftingAlongWalls,
         surface_pressure: SurfacePressure::HalfSpacing,
         collision: CollisionModel::Dynamic,
     };

@@ -52,11 +52,17 @@ fn still_water_keeps_its_pressure_and_stays_still_at_a_low_sound_speed() {
 
 #[test]
 fn a_very_large_sound_speed_is_the_incompressible_solve() {
-    const STEPS: usize = 40;
-    let (_, p0) = run(still_water(None, None), STEPS);
-    let (_, p) = run(still_water(Some(1e7), None), STEPS);
-    // `1 / (rho c^2 dt^2)` is 1e-11 of the Laplacian's diagonal here: the solve's tolerance
-    // (1e-8) decides the difference.
+    // One step: from the same particles the two solves differ by the term alone. Over more
+    // steps the particles part, and not through the term: the lattice's corner particles are
+    // as far from two walls, so which wall is the nearest, whose normal the collision's
+    // mirror and the shift along the walls take, is decided by the last bits of a position,
+    // and a flip moves the particle by about 1e-8 m (measured: after 40 steps the pressures
+    // differ by 1e-14 to 5e-5 relative, by backend and scheme).
+    let (_, p0) = run(still_water(None, None), 1);
+    let (_, p) = run(still_water(Some(1e7), None), 1);
+    // `1 / (rho c^2 dt^2)` is 1e-11 of the Laplacian's diagonal here; the difference is
+    // bounded by the solve's accuracy, its tolerance (1e-8) times the Laplacian's condition
+    // number (of order 1e2 for these 1,008 unknowns, 7 layers under the surface).
     approx::assert_relative_eq!(
         p.as_slice(),
         p0.as_slice(),
