@@ -57,7 +57,9 @@ fn a_very_large_sound_speed_is_the_incompressible_solve() {
     // as far from two walls, so which wall is the nearest, whose normal the collision's
     // mirror and the shift along the walls take, is decided by the last bits of a position,
     // and a flip moves the particle by about 1e-8 m (measured: after 40 steps the pressures
-    // differ by 1e-14 to 5e-5 relative, by backend and scheme).
+    // differ by 1e-14 to 5e-5 relative, by backend and shift). From p = 0 the first step
+    // has no `p^n` part; the test above holds that part (without it the rate form is the
+    // absolute one it must beat).
     let (_, p0) = run(still_water(None, None), 1);
     let (_, p) = run(still_water(Some(1e7), None), 1);
     // `1 / (rho c^2 dt^2)` is 1e-11 of the Laplacian's diagonal here; the difference is
