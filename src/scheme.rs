@@ -1,8 +1,8 @@
 //! The MPS operators a run uses, one choice per stage: the textbook code's (Koshizuka, Shibata
 //! & Murotani 2014) or the improved ones of the later literature. A scene picks a preset with
 //! `[mps] scheme = "textbook" | "improved"` and may override single operators (`source`,
-//! `gradient`, `laplacian`, `surface`, `walls`, `wall_velocity`, `negative_pressure`,
-//! `regularisation`, `surface_pressure`, `collision_model`). docs/schemes.md gives each
+//! `gradient`, `laplacian`, `surface`, `walls`, `wall_velocity`, `wall_arrival`,
+//! `negative_pressure`, `regularisation`, `surface_pressure`, `collision_model`). docs/schemes.md gives each
 //! option's paper and equation.
 
 use serde::{Deserialize, Serialize};
@@ -144,6 +144,20 @@ named_options!(
 );
 
 named_options!(
+    /// How a fluid particle arriving at a wall is stopped (`crate::stages::arrival`).
+    WallArrival {
+        /// Within the step in which it becomes an unknown, as the projection does: the tip of
+        /// a thin front is free surface until the walls' number density makes it an unknown
+        /// close to the wall.
+        Step = "step",
+        /// Over its crossing time: while it approaches a wall within reach it is an unknown,
+        /// and the walls' part of its velocity terms asks for the share `min(1, a dt / g)` of
+        /// its approach `a` over the gap `g` to its resting distance.
+        CrossingTime = "crossing-time",
+    }
+);
+
+named_options!(
     /// What happens to negative pressures after the solve.
     NegativePressure {
         /// Set to zero (textbook).
@@ -226,6 +240,7 @@ pub struct Scheme {
     pub surface: Surface,
     pub walls: WallPressure,
     pub wall_velocity: WallVelocity,
+    pub wall_arrival: WallArrival,
     pub negative_pressure: NegativePressure,
     pub regularisation: Regularisation,
     pub surface_pressure: SurfacePressure,
@@ -240,6 +255,7 @@ impl Scheme {
         surface: Surface::Density,
         walls: WallPressure::Solved,
         wall_velocity: WallVelocity::Rest,
+        wall_arrival: WallArrival::Step,
         negative_pressure: NegativePressure::Clamp,
         regularisation: Regularisation::None,
         surface_pressure: SurfacePressure::Zero,
@@ -254,6 +270,7 @@ impl Scheme {
         surface: Surface::Distribution,
         walls: WallPressure::MirroredFromFluid,
         wall_velocity: WallVelocity::Rest,
+        wall_arrival: WallArrival::Step,
         negative_pressure: NegativePressure::Bounded,
         regularisation: Regularisation::ShiftingAlongWalls,
         surface_pressure: SurfacePressure::HalfSpacing,

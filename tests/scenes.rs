@@ -292,6 +292,7 @@ fn every_choice_reads_and_writes_by_the_name_the_docs_give() {
     names_round_trip::<Surface>(Surface::NAMES);
     names_round_trip::<WallPressure>(WallPressure::NAMES);
     names_round_trip::<WallVelocity>(WallVelocity::NAMES);
+    names_round_trip::<WallArrival>(WallArrival::NAMES);
     names_round_trip::<NegativePressure>(NegativePressure::NAMES);
     names_round_trip::<Regularisation>(Regularisation::NAMES);
     names_round_trip::<SurfacePressure>(SurfacePressure::NAMES);

@@ -10,7 +10,7 @@ use mps_kernels::SolverKind;
 
 use crate::scheme::{
     CollisionModel, Gradient, Laplacian, NegativePressure, Preset as SchemePreset, Regularisation,
-    Scheme, Source, Surface, SurfacePressure, WallPressure, WallVelocity,
+    Scheme, Source, Surface, SurfacePressure, WallArrival, WallPressure, WallVelocity,
 };
 use crate::walls::WallModel;
 
@@ -173,6 +173,9 @@ pub struct Mps {
     /// What the source's velocity terms take for walls (rest or ignored).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_velocity: Option<WallVelocity>,
+    /// How water arriving at a wall is stopped (step or crossing-time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_arrival: Option<WallArrival>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub negative_pressure: Option<NegativePressure>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -334,6 +337,7 @@ impl Mps {
             surface: self.surface.unwrap_or(preset.surface),
             walls: self.walls.unwrap_or(preset.walls),
             wall_velocity: self.wall_velocity.unwrap_or(preset.wall_velocity),
+            wall_arrival: self.wall_arrival.unwrap_or(preset.wall_arrival),
             negative_pressure: self.negative_pressure.unwrap_or(preset.negative_pressure),
             regularisation: self.regularisation.unwrap_or(preset.regularisation),
             surface_pressure: self.surface_pressure.unwrap_or(preset.surface_pressure),
@@ -353,6 +357,7 @@ impl Mps {
             surface: Some(s.surface),
             walls: Some(s.walls),
             wall_velocity: Some(s.wall_velocity),
+            wall_arrival: Some(s.wall_arrival),
             negative_pressure: Some(s.negative_pressure),
             regularisation: Some(s.regularisation),
             surface_pressure: Some(s.surface_pressure),

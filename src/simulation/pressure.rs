@@ -76,14 +76,23 @@ impl<R: Real> Simulation<R> {
     /// The free surface, the unknowns, the Laplacian rows and the matrix assembled from them.
     fn system(&mut self, progress: &mut StepProgress) -> Result<MatrixSize, SimulationError> {
         let (c, scheme) = (self.coefficients, self.scheme);
-        let (particles, halo) = (
+        let (particles, halo, walls) = (
             &self.set.particles,
             Halo::new(self.set.decomposition.as_ref()),
+            self.walls.as_ref(),
         );
         let (work, solver) = (&mut self.work, &mut self.pressure_solver);
         let size = progress.times.measure(Phase::Assembly, || {
             let (pairs, unknowns) = (&work.pairs, &mut work.unknowns);
-            boundary::mark_surface(particles, pairs, &c, &scheme, unknowns, &mut work.dirichlet);
+            boundary::mark_surface(
+                particles,
+                pairs,
+                walls,
+                &c,
+                &scheme,
+                unknowns,
+                &mut work.dirichlet,
+            );
             halo.share_surface(&particles.id, unknowns, &mut work.dirichlet);
             boundary::number_unknowns(particles, pairs, &scheme, unknowns, halo.in_halo());
             let rows = &mut work.laplacian;
@@ -99,14 +108,14 @@ impl<R: Real> Simulation<R> {
     /// gradient's matrices, which the source shares: nothing moves until the gradient.
     fn source(&mut self, progress: &mut StepProgress) {
         let (c, scheme) = (self.coefficients, self.scheme);
-        let (particles, work) = (&self.set.particles, &mut self.work);
+        let (particles, work, walls) = (&self.set.particles, &mut self.work, self.walls.as_ref());
         progress.times.measure(Phase::Assembly, || {
             if scheme.gradient == Gradient::Corrected {
                 work.corrections
                     .rebuild(particles, &work.pairs, &c, |k| carries_pressure(&scheme, k));
             }
             if scheme.source == Source::ErrorCompensating {
-                density_rates(particles, &work.pairs, &c, &scheme, &mut work.rates);
+                density_rates(particles, &work.pairs, walls, &c, &scheme, &mut work.rates);
             }
             source(
                 particles,
@@ -117,6 +126,7 @@ impl<R: Real> Simulation<R> {
                 &scheme,
                 &work.rates,
                 &work.corrections,
+                walls,
                 &mut work.b,
             );
         });

@@ -9,15 +9,21 @@
 //! free surface too: walls are no unknowns there, so its row would couple to nothing and hold
 //! only the compressibility term, a stiff equation of state that gave such a drop 59 MPa and
 //! blew up the 30,976-particle dam break at t = 1.1 s.
+//!
+//! Under `[mps] wall_arrival = "crossing-time"` a fluid particle arriving at a wall is an
+//! unknown below `beta n0` too, so that the wall can slow it before it reaches its resting
+//! distance (`super::arrival`).
 
 use mps_kernels::grow::Grow;
 use mps_kernels::Real;
 use rayon::prelude::*;
 
+use super::arrival::arrival;
 use super::pairs::Pairs;
 use super::{dot, norm2, sub, Coefficients, MIN_PARTICLES_PER_TASK};
 use crate::particles::{ParticleType, Particles};
 use crate::scheme::{Scheme, Surface, SurfacePressure, WallPressure};
+use crate::walls::WallGeometry;
 
 /// `row_of` value of a particle that is not an unknown.
 pub const NO_ROW: u32 = u32::MAX;
@@ -94,10 +100,11 @@ fn takes_part(scheme: &Scheme, k: ParticleType) -> bool {
 }
 
 /// The surface flags, their count and pressures (then [`number_unknowns`] numbers the
-/// rest).
+/// rest); `walls`: the geometry walls, if the walls are geometry.
 pub fn mark_surface<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
+    walls: Option<&WallGeometry>,
     c: &Coefficients<R>,
     scheme: &Scheme,
     unknowns: &mut Unknowns,
@@ -131,7 +138,9 @@ pub fn mark_surface<R: Real>(
                 *surface = true;
                 return;
             }
-            if particles.number_density[i] >= c.number_density.surface {
+            if particles.number_density[i] >= c.number_density.surface
+                || arrival(particles, pairs, walls, c, scheme, i).is_some()
+            {
                 return;
             }
             let needs_centroid = scheme.surface == Surface::Distribution

@@ -4,6 +4,7 @@
 //! pressure stage 5a-5f in the order `simulation::pressure` calls them).
 
 pub mod aggregates;
+pub mod arrival;
 pub mod boundary;
 pub mod coefficients;
 pub mod collision;

@@ -18,11 +18,15 @@
 //! ([`crate::scheme::WallVelocity`]; with hydrostatic walls, also where the fluid makes less
 //! than [`MIN_FLUID_SHARE`] of a particle's number density; geometry walls are treated as
 //! hydrostatic ones).
+//! Under `[mps] wall_arrival = "crossing-time"` the walls' part sees a particle arriving at
+//! a wall with only the share of its approach that stops it over its crossing time
+//! ([`super::arrival`]).
 
 use mps_kernels::grow::Grow;
 use mps_kernels::Real;
 use rayon::prelude::*;
 
+use super::arrival::seen_by_walls;
 use super::boundary::Unknowns;
 use super::corrective::{correction, Corrections};
 use super::pairs::Pairs;
@@ -31,6 +35,7 @@ use super::pressure_system::LaplacianRows;
 use super::{dot, norm2, sub, Coefficients};
 use crate::particles::{ParticleType, Particles};
 use crate::scheme::{Gradient, Scheme, Source, WallPressure, WallVelocity};
+use crate::walls::WallGeometry;
 
 /// The least share of a fluid particle's number density that its fluid neighbours make for
 /// its velocity terms to see hydrostatic walls at rest. Below it the walls are left out: such
@@ -64,16 +69,19 @@ fn well_coupled<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -
     fluid >= <R as Real>::from_f64(MIN_FLUID_SHARE) * particles.number_density[i]
 }
 
-/// `Dn/Dt` of particle `i` at the current positions and velocities.
+/// `Dn/Dt` of particle `i` at the current positions and velocities (`walls`: the geometry
+/// walls, if the walls are geometry).
 pub fn density_rate<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
+    walls: Option<&WallGeometry>,
     c: &Coefficients<R>,
     scheme: &Scheme,
     i: usize,
 ) -> R {
     let (pos, vel) = (&particles.position, &particles.velocity);
     let moves = moves_with_source(particles, pairs, scheme, i);
+    let seen = seen_by_walls(particles, pairs, walls, c, scheme, i);
     let mut rate = R::zero();
     for pair in pairs.density(i) {
         let j = pair.j as usize;
@@ -82,14 +90,28 @@ pub fn density_rate<R: Real>(
         }
         let d = sub(&pos[j], &pos[i]);
         let r2 = norm2(&d);
-        let u = sub(&vel[j], &vel[i]);
+        let u = sub(&vel[j], seen_from(particles, &seen, i, j));
         rate -= c.number_density.radius / (r2 * r2.sqrt()) * dot(&d, &u);
     }
     if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
         // `u_ij = u_wall - u_i`, the walls' part zero but for moving walls.
-        rate += c.number_density.radius * (dot(&wall.rate, &vel[i]) - wall.moving_rate);
+        rate += c.number_density.radius * (dot(&wall.rate, &seen) - wall.moving_rate);
     }
     rate
+}
+
+/// Particle `i`'s velocity in its pair with `j`: as the walls see it (`seen`) where `j` is a
+/// wall or dummy particle, its own otherwise.
+fn seen_from<'a, R: Real>(
+    particles: &'a Particles<R>,
+    seen: &'a [R; 3],
+    i: usize,
+    j: usize,
+) -> &'a [R; 3] {
+    match particles.kind[j] {
+        ParticleType::Wall | ParticleType::Dummy => seen,
+        _ => &particles.velocity[i],
+    }
 }
 
 /// `<div u>_i`, corrected by `C_i` (of the same neighbours) with the corrected gradient:
@@ -100,12 +122,14 @@ fn divergence<R: Real>(
     c: &Coefficients<R>,
     scheme: &Scheme,
     corrections: &Corrections<R>,
+    walls: Option<&WallGeometry>,
     i: usize,
 ) -> R {
     let (pos, vel) = (&particles.position, &particles.velocity);
     // `sum u_ij (x) r_ij w / r^2`: its trace is the plain divergence, `C_i` contracts it into
     // the corrected one.
     let moves = moves_with_source(particles, pairs, scheme, i);
+    let seen = seen_by_walls(particles, pairs, walls, c, scheme, i);
     let mut m = [[R::zero(); 3]; 3];
     for pair in pairs.density(i) {
         let j = pair.j as usize;
@@ -113,7 +137,7 @@ fn divergence<R: Real>(
             continue;
         }
         let d = sub(&pos[j], &pos[i]);
-        let u = sub(&vel[j], &vel[i]);
+        let u = sub(&vel[j], seen_from(particles, &seen, i, j));
         let f = pair.w / norm2(&d);
         for a in 0..3 {
             for b in 0..3 {
@@ -122,7 +146,7 @@ fn divergence<R: Real>(
         }
     }
     if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
-        for ((row, &u), moving) in m.iter_mut().zip(&vel[i]).zip(&wall.moving_gradient) {
+        for ((row, &u), moving) in m.iter_mut().zip(&seen).zip(&wall.moving_gradient) {
             for ((entry, &d), &moving) in row.iter_mut().zip(&wall.gradient).zip(moving) {
                 *entry += moving - u * d;
             }
@@ -155,6 +179,7 @@ fn divergence<R: Real>(
 pub fn density_rates<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
+    walls: Option<&WallGeometry>,
     c: &Coefficients<R>,
     scheme: &Scheme,
     rates: &mut Vec<R>,
@@ -162,14 +187,15 @@ pub fn density_rates<R: Real>(
     rates.clear();
     rates.par_extend((0..particles.len()).into_par_iter().map(|i| {
         if particles.kind[i] == ParticleType::Fluid {
-            density_rate(particles, pairs, c, scheme, i)
+            density_rate(particles, pairs, walls, c, scheme, i)
         } else {
             R::zero()
         }
     }));
 }
 
-/// `b` for every unknown, the rows' boundary parts included. ECS reads this step's rates
+/// `b` for every unknown, the rows' boundary parts included (`walls`: the geometry walls, if
+/// the walls are geometry). ECS reads this step's rates
 /// (`rates`, from [`density_rates`]) and the last step's number density and rate
 /// (`Particles::history`); `corrections` holds the corrected gradient's `C_i` at these
 /// positions (read with that gradient only).
@@ -183,6 +209,7 @@ pub fn source<R: Real>(
     scheme: &Scheme,
     rates: &[R],
     corrections: &Corrections<R>,
+    walls: Option<&WallGeometry>,
     b: &mut Vec<R>,
 ) {
     b.clear();
@@ -198,7 +225,7 @@ pub fn source<R: Real>(
                 let value = match scheme.source {
                     Source::Density => c.source.density * (n - c.number_density.n0),
                     Source::HigherOrder => {
-                        density_rate(particles, pairs, c, scheme, i) * c.inverse_dt
+                        density_rate(particles, pairs, walls, c, scheme, i) * c.inverse_dt
                             / c.number_density.n0
                     }
                     Source::Mixed => {
@@ -208,7 +235,8 @@ pub fn source<R: Real>(
                             .mixed_deviation
                             .map_or(deviation, |limit| deviation.max(-limit).min(limit));
                         c.source.mixed * deviation
-                            - c.inverse_dt * divergence(particles, pairs, c, scheme, corrections, i)
+                            - c.inverse_dt
+                                * divergence(particles, pairs, c, scheme, corrections, walls, i)
                     }
                     Source::ErrorCompensating => {
                         let rate = rates[i];

@@ -136,7 +136,7 @@ fn rate_into_a_wall(fluid: fn([i32; 3]) -> bool, wall_velocity: WallVelocity) ->
         wall_velocity,
         ..Scheme::IMPROVED
     };
-    let rate = density_rate(&particles, &pairs, &c, &scheme, i);
+    let rate = density_rate(&particles, &pairs, None, &c, &scheme, i);
     let n_at = |x: [f64; 3]| {
         pairs
             .density(i)

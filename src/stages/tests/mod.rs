@@ -2,6 +2,7 @@
 //! order of the operators, the classification of unknowns, the collision models and the
 //! assembled pressure system.
 
+mod arrival;
 mod assembly;
 mod boundary;
 mod collision;
@@ -52,7 +53,7 @@ fn classify<R: mps_kernels::Real>(
     unknowns: &mut super::boundary::Unknowns,
     dirichlet: &mut Vec<R>,
 ) {
-    super::boundary::mark_surface(particles, pairs, c, scheme, unknowns, dirichlet);
+    super::boundary::mark_surface(particles, pairs, None, c, scheme, unknowns, dirichlet);
     super::boundary::number_unknowns(particles, pairs, scheme, unknowns, &[]);
 }
 
