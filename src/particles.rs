@@ -38,6 +38,11 @@ impl ParticleType {
     pub fn has_pressure(self) -> bool {
         matches!(self, ParticleType::Fluid | ParticleType::Wall)
     }
+
+    /// Wall and dummy particles: the walls, under the particle wall model.
+    pub fn is_wall(self) -> bool {
+        matches!(self, ParticleType::Wall | ParticleType::Dummy)
+    }
 }
 
 /// One particle of the initial state, in f64 whatever precision the run uses.

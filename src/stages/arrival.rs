@@ -91,7 +91,7 @@ fn nearest_wall_particle<R: Real>(
     let mut nearest: Option<(R, usize)> = None;
     for pair in pairs.density(i) {
         let j = pair.j as usize;
-        if !matches!(particles.kind[j], ParticleType::Wall | ParticleType::Dummy) {
+        if !particles.kind[j].is_wall() {
             continue;
         }
         let r = sub(&pos[j], &pos[i]);

@@ -108,9 +108,10 @@ fn seen_from<'a, R: Real>(
     i: usize,
     j: usize,
 ) -> &'a [R; 3] {
-    match particles.kind[j] {
-        ParticleType::Wall | ParticleType::Dummy => seen,
-        _ => &particles.velocity[i],
+    if particles.kind[j].is_wall() {
+        seen
+    } else {
+        &particles.velocity[i]
     }
 }
 

@@ -34,7 +34,7 @@ pub fn extrapolate_wall_pressure<R: Real>(
         .par_iter_mut()
         .with_min_len(MIN_PARTICLES_PER_TASK)
         .enumerate()
-        .filter(|&(w, _)| matches!(kind[w], ParticleType::Wall | ParticleType::Dummy))
+        .filter(|&(w, _)| kind[w].is_wall())
         .for_each(|(w, p)| {
             let (mut sum, mut weight) = (R::zero(), R::zero());
             for pair in pairs.density(w) {

@@ -4,13 +4,10 @@
 //! asks for the share `a dt / g` of its approach.
 
 use super::classify;
-use crate::neighbours::{Neighbourhood, Rows, SearchMethod};
 use crate::particles::{InitialParticle, ParticleType, Particles};
-use crate::scene::Aabb;
 use crate::scheme::{Scheme, WallArrival, WallVelocity};
 use crate::stages::arrival::{arrival, Approach, ARRIVAL_SPEED};
 use crate::stages::boundary::{Unknowns, NO_ROW};
-use crate::stages::number_density::number_density;
 use crate::stages::pairs::Pairs;
 use crate::stages::source::density_rate;
 use crate::stages::Coefficients;
@@ -39,24 +36,9 @@ fn sheet_into_a_wall(speed: f64) -> (Particles<f64>, Pairs<f64>, Coefficients<f6
             })
         })
         .collect();
-    let mut particles = Particles::<f64>::from_initial(&initial);
-    let (parameters, c) = super::coefficients("hydrostatic-tank", L0, DT);
-    let mut hood = Neighbourhood::new(
-        Aabb {
-            min: [-L0; 3],
-            max: [N as f64 * L0; 3],
-        },
-        parameters.laplacian_radius() * 1.01,
-        SearchMethod::CellGrid,
-        Rows::PressureParticles,
-    );
-    hood.rebuild(&mut particles);
     let tip = [CENTRE; 3].map(|k| k as f64 * L0);
-    let i = particles.position.iter().position(|p| *p == tip).unwrap();
+    let (mut particles, pairs, c, i) = super::lattice_block(&initial, L0, N, DT, tip);
     particles.velocity[i] = [-speed, 0.0, 0.0];
-    let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c, None);
-    number_density(&mut particles, &pairs);
     (particles, pairs, c, i)
 }
 

@@ -3,12 +3,9 @@
 //! moving into a wall, in a corner of three walls and as one of two drops.
 
 use super::classify;
-use crate::neighbours::{Neighbourhood, Rows, SearchMethod};
 use crate::particles::{InitialParticle, ParticleType, Particles};
-use crate::scene::Aabb;
 use crate::scheme::{Scheme, WallVelocity};
 use crate::stages::boundary::{Unknowns, NO_ROW};
-use crate::stages::number_density::number_density;
 use crate::stages::pairs::Pairs;
 use crate::stages::source::density_rate;
 use crate::stages::Coefficients;
@@ -40,28 +37,7 @@ fn block(
             },
         })
         .collect();
-    let mut particles = Particles::<f64>::from_initial(&initial);
-    let (parameters, c) = super::coefficients("hydrostatic-tank", L0, 0.001);
-    let mut hood = Neighbourhood::new(
-        Aabb {
-            min: [-L0; 3],
-            max: [N as f64 * L0; 3],
-        },
-        parameters.laplacian_radius() * 1.01,
-        SearchMethod::CellGrid,
-        Rows::PressureParticles,
-    );
-    hood.rebuild(&mut particles);
-    // The rebuild sorts the particles by cell: find the centre again.
-    let i = particles
-        .position
-        .iter()
-        .position(|p| *p == at([CENTRE; 3]))
-        .unwrap();
-    let mut pairs = Pairs::default();
-    pairs.rebuild(&particles, &hood, &c, None);
-    number_density(&mut particles, &pairs);
-    (particles, pairs, c, i)
+    super::lattice_block(&initial, L0, N, 0.001, at([CENTRE; 3]))
 }
 
 /// Classifies [`block`] under `scheme`; returns the centre's surface flag, its row, and its

@@ -43,6 +43,41 @@ fn settings() -> Settings {
     }
 }
 
+/// `initial` on a lattice of spacing `l0` in the box `[-l0, n l0]^3`, its pairs at step `dt`
+/// (the hydrostatic tank's parameters, geometry walls none) and number density, and the index
+/// of the particle at `at` after the rebuild's sort.
+fn lattice_block(
+    initial: &[crate::particles::InitialParticle],
+    l0: f64,
+    n: i32,
+    dt: f64,
+    at: [f64; 3],
+) -> (
+    crate::particles::Particles<f64>,
+    super::pairs::Pairs<f64>,
+    Coefficients<f64>,
+    usize,
+) {
+    use crate::neighbours::{Neighbourhood, Rows, SearchMethod};
+    let mut particles = crate::particles::Particles::<f64>::from_initial(initial);
+    let (parameters, c) = coefficients("hydrostatic-tank", l0, dt);
+    let mut hood = Neighbourhood::new(
+        crate::scene::Aabb {
+            min: [-l0; 3],
+            max: [n as f64 * l0; 3],
+        },
+        parameters.laplacian_radius() * 1.01,
+        SearchMethod::CellGrid,
+        Rows::PressureParticles,
+    );
+    hood.rebuild(&mut particles);
+    let i = particles.position.iter().position(|p| *p == at).unwrap();
+    let mut pairs = super::pairs::Pairs::default();
+    pairs.rebuild(&particles, &hood, &c, None);
+    super::number_density::number_density(&mut particles, &pairs);
+    (particles, pairs, c, i)
+}
+
 /// Surface or unknown, from the number density just computed, as the pressure stage
 /// classifies them in one process.
 fn classify<R: mps_kernels::Real>(
