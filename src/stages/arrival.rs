@@ -78,8 +78,9 @@ pub fn arrival<R: Real>(
     (speed > slowest).then_some(Approach { normal, speed, gap })
 }
 
-/// With wall particles: the normal (against `sum w r / r^2` over the wall and dummy
-/// neighbours), the nearest one's velocity and the gap to l0 from it.
+/// With wall particles: the normal from the nearest wall or dummy particle, its velocity and
+/// the gap to l0 from it. The nearest one, not the mean direction of them all: in a corner
+/// the mean tilts the normal off both walls.
 fn nearest_wall_particle<R: Real>(
     particles: &Particles<R>,
     pairs: &Pairs<R>,
@@ -87,27 +88,21 @@ fn nearest_wall_particle<R: Real>(
     i: usize,
 ) -> Option<([R; 3], [R; 3], R)> {
     let pos = &particles.position;
-    let mut towards = [R::zero(); 3];
     let mut nearest: Option<(R, usize)> = None;
     for pair in pairs.density(i) {
         let j = pair.j as usize;
         if !particles.kind[j].is_wall() {
             continue;
         }
-        let r = sub(&pos[j], &pos[i]);
-        let r2 = norm2(&r);
-        (0..3).for_each(|k| towards[k] += pair.w * r[k] / r2);
+        let r2 = norm2(&sub(&pos[j], &pos[i]));
         if nearest.is_none_or(|(s2, _)| r2 < s2) {
             nearest = Some((r2, j));
         }
     }
     let (r2, j) = nearest?;
-    let length = norm2(&towards).sqrt();
-    if length <= R::zero() {
-        return None;
-    }
-    let normal = towards.map(|t| -t / length);
-    Some((normal, particles.velocity[j], r2.sqrt() - c.l0))
+    let distance = r2.sqrt();
+    let normal = sub(&pos[i], &pos[j]).map(|v| v / distance);
+    Some((normal, particles.velocity[j], distance - c.l0))
 }
 
 /// The velocity of fluid particle `i` that the walls' part of its velocity terms sees.

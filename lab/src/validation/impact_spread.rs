@@ -145,6 +145,18 @@ impl ImpactSpreadOptions {
         .map_err(Error::Config)?;
         Ok(())
     }
+
+    /// The wall model the runs use: [`WALLS`] unless `--set wall_model=...` names another
+    /// (after [`ImpactSpreadOptions::check`]).
+    fn walls(&self) -> WallModel {
+        overlay(
+            &impact::scene(self.l0, self.courants[0], WALLS).mps,
+            &self.set,
+        )
+        .ok()
+        .and_then(|mps| mps.wall_model)
+        .unwrap_or(WALLS)
+    }
 }
 
 /// One run: a scheme at a Courant number with the gate's speed times `gate_factor`.
@@ -207,7 +219,7 @@ pub fn impact_spread(args: &ImpactSpreadOptions) -> Result<(), Error> {
     let factors = gate_factors(args.runs);
     let (l0, schemes, courants) = (args.l0, &args.schemes, &args.courants);
     eprintln!(
-        "mps validate --impact-spread: {}, [mps] keys set: {}, {WALLS} walls, \
+        "mps validate --impact-spread: {}, [mps] keys set: {}, {} walls, \
          l0 = {l0}, Courant {courants:?}, gate speed x {factors:?} (at l0 = 0.015 about 4 \
          minutes a gate speed for both schemes and three Courant numbers on 2 cores)",
         schemes
@@ -215,7 +227,8 @@ pub fn impact_spread(args: &ImpactSpreadOptions) -> Result<(), Error> {
             .map(|s| s.name())
             .collect::<Vec<_>>()
             .join(", "),
-        args.set_text()
+        args.set_text(),
+        args.walls()
     );
     let experiment = Experiment::load()?;
     let mut runs = Vec::new();
@@ -397,7 +410,7 @@ fn report(
         .set("stamp", machine.stamp(&command))
         .set("settings", SETTINGS_TEXT)
         .set("l0", args.l0)
-        .set("walls", WALLS.name())
+        .set("walls", args.walls().name())
         .set(
             "schemes",
             args.schemes
@@ -506,6 +519,13 @@ mod tests {
         );
         assert_eq!(candidate.set_text(), "`regularisation = \"none\"`");
         candidate.check().unwrap();
+        // The page names the wall model its runs use.
+        assert_eq!(candidate.walls(), WALLS);
+        let particles = ImpactSpreadOptions {
+            set: vec!["wall_model=particles".parse().unwrap()],
+            ..ImpactSpreadOptions::default()
+        };
+        assert_eq!(particles.walls(), WallModel::Particles);
         for bad in [
             ImpactSpreadOptions {
                 runs: 0,
