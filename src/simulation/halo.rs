@@ -41,7 +41,7 @@ impl<'a> Halo<'a> {
         }
     }
 
-    /// Gives every halo particle its owner's surface flag and surface pressure, which depend on
+    /// Gives every halo particle its owner's surface and arrival flags and surface pressure, which depend on
     /// neighbours a halo particle at the halo's edge lacks.
     pub fn share_surface<R: Real>(
         &self,
@@ -52,12 +52,15 @@ impl<'a> Halo<'a> {
         let Some(d) = self.0 else {
             return;
         };
-        let surface = &mut unknowns.surface;
+        let (surface, arriving) = (&mut unknowns.surface, &mut unknowns.arriving);
         let flag = |s: bool| if s { R::one() } else { R::zero() };
-        let incoming = d.send_values(ids, |i| Some([flag(surface[i]), dirichlet[i]]));
-        d.receive_values(&incoming, |k, [on, value]: [R; 2]| {
+        let incoming = d.send_values(ids, |i| {
+            Some([flag(surface[i]), dirichlet[i], flag(arriving[i])])
+        });
+        d.receive_values(&incoming, |k, [on, value, arrives]: [R; 3]| {
             surface[k] = on != R::zero();
             dirichlet[k] = value;
+            arriving[k] = arrives != R::zero();
         });
     }
 

@@ -59,7 +59,11 @@ pub fn arrival<R: Real>(
     scheme: &Scheme,
     i: usize,
 ) -> Option<Approach<R>> {
-    if scheme.wall_arrival != WallArrival::CrossingTime || particles.kind[i] != ParticleType::Fluid
+    // Only a particle that would be free surface: the walls' constraint on the water behind
+    // it, within reach and above `beta n0`, stays that of `step`.
+    if scheme.wall_arrival != WallArrival::CrossingTime
+        || particles.kind[i] != ParticleType::Fluid
+        || particles.number_density[i] >= c.number_density.surface
     {
         return None;
     }

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 
 use super::arrival::arrival;
 use super::pairs::Pairs;
+use super::source::density_rate;
 use super::{dot, norm2, sub, Coefficients, MIN_PARTICLES_PER_TASK};
 use crate::particles::{ParticleType, Particles};
 use crate::scheme::{Scheme, Surface, SurfacePressure, WallPressure};
@@ -42,6 +43,9 @@ pub struct Unknowns {
     pub particle_of_row: Vec<u32>,
     /// Per particle: free surface, with a given (Dirichlet) pressure.
     pub surface: Vec<bool>,
+    /// Per particle: an unknown below `beta n0` only because it arrives at a wall
+    /// (`super::arrival`); its missing neighbours are the free surface's, not a compression.
+    pub arriving: Vec<bool>,
     pub surface_count: usize,
     /// Rows of this rank's own particles, numbered first; the rows of halo particles
     /// follow (all rows in one process).
@@ -124,13 +128,16 @@ pub fn mark_surface<R: Real>(
     dirichlet.resize(n, R::zero());
     unknowns.surface.clear();
     unknowns.surface.resize(n, false);
+    unknowns.arriving.clear();
+    unknowns.arriving.resize(n, false);
     unknowns
         .surface
         .par_iter_mut()
         .with_min_len(MIN_PARTICLES_PER_TASK)
         .zip(dirichlet.par_iter_mut())
+        .zip(unknowns.arriving.par_iter_mut())
         .enumerate()
-        .for_each(|(i, (surface, value))| {
+        .for_each(|(i, ((surface, value), arriving))| {
             if !takes_part(particles.kind[i]) {
                 return;
             }
@@ -138,9 +145,11 @@ pub fn mark_surface<R: Real>(
                 *surface = true;
                 return;
             }
-            if particles.number_density[i] >= c.number_density.surface
-                || arrival(particles, pairs, walls, c, scheme, i).is_some()
-            {
+            if particles.number_density[i] >= c.number_density.surface {
+                return;
+            }
+            if arrives_compressed(particles, pairs, walls, c, scheme, i) {
+                *arriving = true;
                 return;
             }
             let needs_centroid = scheme.surface == Surface::Distribution
@@ -169,6 +178,22 @@ pub fn mark_surface<R: Real>(
             *surface = true;
         });
     unknowns.surface_count = unknowns.surface.par_iter().filter(|&&s| s).count();
+}
+
+/// Whether particle `i` arrives at a wall (`super::arrival`) while its number density grows
+/// with the velocity the walls see: only then is it an unknown below `beta n0`, for the wall
+/// to push. A surface particle that arrives while it stretches away from the water behind it
+/// stays free surface: as an unknown its velocity term would ask for tension.
+fn arrives_compressed<R: Real>(
+    particles: &Particles<R>,
+    pairs: &Pairs<R>,
+    walls: Option<&WallGeometry>,
+    c: &Coefficients<R>,
+    scheme: &Scheme,
+    i: usize,
+) -> bool {
+    arrival(particles, pairs, walls, c, scheme, i).is_some()
+        && density_rate(particles, pairs, walls, c, scheme, i) > R::zero()
 }
 
 /// After [`mark_surface`]: numbers the unknowns in particle order, those of the

@@ -231,6 +231,15 @@ pub fn source<R: Real>(
                     }
                     Source::Mixed => {
                         let deviation = n - c.number_density.n0;
+                        // An arriving particle's deficit is the free surface's, not an
+                        // expansion: read as one, two such rows at the 2,680-particle
+                        // column's front pulled 36-70 of its 72 fluid particles to the
+                        // tension floor (tests/wall_arrival.rs).
+                        let deviation = if unknowns.arriving[i] {
+                            deviation.max(R::zero())
+                        } else {
+                            deviation
+                        };
                         let deviation = c
                             .source
                             .mixed_deviation

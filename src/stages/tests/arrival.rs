@@ -17,9 +17,20 @@ const DT: f64 = 0.001;
 const N: i32 = 9;
 const CENTRE: i32 = N / 2;
 
-/// Wall particles at `x <= CENTRE - 2`, a sheet of fluid `z = CENTRE`, `x >= CENTRE`; the
-/// sheet's tip (the centre) moving at `speed` into the wall (-x), the rest at rest.
+/// Wall particles at `x <= CENTRE - 2`, a sheet of fluid `z = CENTRE`, `x >= CENTRE`, moving
+/// at `speed` into the wall (-x); the sheet's tip is the centre.
 fn sheet_into_a_wall(speed: f64) -> (Particles<f64>, Pairs<f64>, Coefficients<f64>, usize) {
+    let (mut particles, pairs, c, i) = sheet_and_tip(speed);
+    for (u, kind) in particles.velocity.iter_mut().zip(&particles.kind) {
+        if *kind == ParticleType::Fluid {
+            *u = [-speed, 0.0, 0.0];
+        }
+    }
+    (particles, pairs, c, i)
+}
+
+/// The same sheet at rest but for its tip, moving at `speed` into the wall.
+fn sheet_and_tip(speed: f64) -> (Particles<f64>, Pairs<f64>, Coefficients<f64>, usize) {
     let initial: Vec<InitialParticle> = (0..N)
         .flat_map(|x| (0..N).flat_map(move |y| (0..N).map(move |z| [x, y, z])))
         .filter_map(|c| {
@@ -49,9 +60,15 @@ fn scheme(wall_arrival: WallArrival) -> Scheme {
     }
 }
 
-/// The tip's surface flag and row under `scheme`.
+/// The tip's surface flag and row under `scheme`, the whole sheet moving or the tip alone.
 fn tip_classified(speed: f64, scheme: &Scheme) -> (bool, u32) {
-    let (particles, pairs, c, i) = sheet_into_a_wall(speed);
+    classified(sheet_into_a_wall(speed), scheme)
+}
+
+fn classified(
+    (particles, pairs, c, i): (Particles<f64>, Pairs<f64>, Coefficients<f64>, usize),
+    scheme: &Scheme,
+) -> (bool, u32) {
     let (mut unknowns, mut dirichlet) = (Unknowns::default(), Vec::new());
     classify(
         &particles,
@@ -77,6 +94,16 @@ fn an_arriving_tip_is_an_unknown_only_under_crossing_time() {
     let slow = 0.5 * ARRIVAL_SPEED * (9.81 * L0).sqrt();
     assert_eq!(
         tip_classified(slow, &scheme(WallArrival::CrossingTime)),
+        (true, NO_ROW)
+    );
+}
+
+#[test]
+fn a_tip_that_stretches_its_sheet_stays_free_surface() {
+    // Alone it moves away from the sheet behind it: its number density falls, and as an
+    // unknown its row would ask for tension.
+    assert_eq!(
+        classified(sheet_and_tip(1.0), &scheme(WallArrival::CrossingTime)),
         (true, NO_ROW)
     );
 }
