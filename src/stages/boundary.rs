@@ -20,7 +20,7 @@ use rayon::prelude::*;
 
 use super::arrival::arrival;
 use super::pairs::Pairs;
-use super::source::density_rate;
+use super::velocity_terms::density_rate;
 use super::{dot, norm2, sub, Coefficients, MIN_PARTICLES_PER_TASK};
 use crate::particles::{ParticleType, Particles};
 use crate::scheme::{Scheme, Surface, SurfacePressure, WallPressure};
@@ -148,7 +148,13 @@ pub fn mark_surface<R: Real>(
             if particles.number_density[i] >= c.number_density.surface {
                 return;
             }
-            if arrives_compressed(particles, pairs, walls, c, scheme, i) {
+            // Arriving at a wall while its number density grows (with the velocity the
+            // walls see), for the wall to push: one that arrives while it stretches away
+            // from the water behind it stays free surface, as an unknown its velocity term
+            // would ask for tension.
+            if arrival(particles, pairs, walls, c, scheme, i).is_some()
+                && density_rate(particles, pairs, walls, c, scheme, i) > R::zero()
+            {
                 *arriving = true;
                 return;
             }
@@ -178,22 +184,6 @@ pub fn mark_surface<R: Real>(
             *surface = true;
         });
     unknowns.surface_count = unknowns.surface.par_iter().filter(|&&s| s).count();
-}
-
-/// Whether particle `i` arrives at a wall (`super::arrival`) while its number density grows
-/// with the velocity the walls see: only then is it an unknown below `beta n0`, for the wall
-/// to push. A surface particle that arrives while it stretches away from the water behind it
-/// stays free surface: as an unknown its velocity term would ask for tension.
-fn arrives_compressed<R: Real>(
-    particles: &Particles<R>,
-    pairs: &Pairs<R>,
-    walls: Option<&WallGeometry>,
-    c: &Coefficients<R>,
-    scheme: &Scheme,
-    i: usize,
-) -> bool {
-    arrival(particles, pairs, walls, c, scheme, i).is_some()
-        && density_rate(particles, pairs, walls, c, scheme, i) > R::zero()
 }
 
 /// After [`mark_surface`]: numbers the unknowns in particle order, those of the

@@ -19,6 +19,7 @@ pub mod pressure_solve;
 pub mod pressure_system;
 pub mod shifting;
 pub mod source;
+pub mod velocity_terms;
 pub mod wall_pressure;
 
 #[cfg(test)]

@@ -14,10 +14,9 @@
 //!   `beta_i = |dt (Dn/Dt)^k / n0|`, from the last step's number density and rate.
 //!
 //! Velocity terms see walls and dummies (or geometry walls, through their sums `E` and `D`)
-//! at rest, or leave them out
-//! ([`crate::scheme::WallVelocity`]; with hydrostatic walls, also where the fluid makes less
-//! than [`MIN_FLUID_SHARE`] of a particle's number density; geometry walls are treated as
-//! hydrostatic ones).
+//! at rest, or leave them out ([`crate::scheme::WallVelocity`]; with hydrostatic walls, also
+//! where the fluid makes less than [`super::velocity_terms::MIN_FLUID_SHARE`] of a
+//! particle's number density; geometry walls are treated as hydrostatic ones).
 //! Under `[mps] wall_arrival = "crossing-time"` the walls' part sees a particle arriving at
 //! a wall with only the share of its approach that stops it over its crossing time
 //! ([`super::arrival`]).
@@ -32,88 +31,11 @@ use super::corrective::{correction, Corrections};
 use super::pairs::Pairs;
 use super::pressure_gradient::carries_pressure;
 use super::pressure_system::LaplacianRows;
-use super::{dot, norm2, sub, Coefficients};
+use super::velocity_terms::{density_rate, moves_with_source, seen_from};
+use super::{norm2, sub, Coefficients};
 use crate::particles::{ParticleType, Particles};
-use crate::scheme::{Gradient, Scheme, Source, WallPressure, WallVelocity};
+use crate::scheme::{Gradient, Scheme, Source};
 use crate::walls::WallGeometry;
-
-/// The least share of a fluid particle's number density that its fluid neighbours make for
-/// its velocity terms to see hydrostatic walls at rest. Below it the walls are left out: such
-/// a row couples to few fluid neighbours, and the walls' flux alone drove a pair of drops on
-/// the back wall of the 30,976-particle dam break (0.07 each) to 17 MPa at t = 1.1 s. A
-/// particle in a corner of three walls has 0.35.
-pub const MIN_FLUID_SHARE: f64 = 0.2;
-
-/// Which neighbours' velocities enter the velocity terms of particle `i`'s source.
-fn moves_with_source<R: Real>(
-    particles: &Particles<R>,
-    pairs: &Pairs<R>,
-    scheme: &Scheme,
-    i: usize,
-) -> impl Fn(ParticleType) -> bool {
-    let walls_mirror_fluid =
-        scheme.walls == WallPressure::MirroredFromFluid || pairs.has_wall_samples();
-    let walls_at_rest = scheme.wall_velocity == WallVelocity::Rest
-        && (!walls_mirror_fluid || well_coupled(particles, pairs, i));
-    move |kind| kind == ParticleType::Fluid || (walls_at_rest && kind != ParticleType::Escaped)
-}
-
-/// Whether the fluid neighbours of `i` make at least [`MIN_FLUID_SHARE`] of its number density
-/// (this step's, over the same pairs).
-fn well_coupled<R: Real>(particles: &Particles<R>, pairs: &Pairs<R>, i: usize) -> bool {
-    let fluid = pairs
-        .density(i)
-        .iter()
-        .filter(|pair| particles.kind[pair.j as usize] == ParticleType::Fluid)
-        .fold(R::zero(), |sum, pair| sum + pair.w);
-    fluid >= <R as Real>::from_f64(MIN_FLUID_SHARE) * particles.number_density[i]
-}
-
-/// `Dn/Dt` of particle `i` at the current positions and velocities (`walls`: the geometry
-/// walls, if the walls are geometry).
-pub fn density_rate<R: Real>(
-    particles: &Particles<R>,
-    pairs: &Pairs<R>,
-    walls: Option<&WallGeometry>,
-    c: &Coefficients<R>,
-    scheme: &Scheme,
-    i: usize,
-) -> R {
-    let (pos, vel) = (&particles.position, &particles.velocity);
-    let moves = moves_with_source(particles, pairs, scheme, i);
-    let seen = seen_by_walls(particles, pairs, walls, c, scheme, i);
-    let mut rate = R::zero();
-    for pair in pairs.density(i) {
-        let j = pair.j as usize;
-        if !moves(particles.kind[j]) {
-            continue;
-        }
-        let d = sub(&pos[j], &pos[i]);
-        let r2 = norm2(&d);
-        let u = sub(&vel[j], seen_from(particles, &seen, i, j));
-        rate -= c.number_density.radius / (r2 * r2.sqrt()) * dot(&d, &u);
-    }
-    if let Some(wall) = pairs.wall(i).filter(|_| moves(ParticleType::Wall)) {
-        // `u_ij = u_wall - u_i`, the walls' part zero but for moving walls.
-        rate += c.number_density.radius * (dot(&wall.rate, &seen) - wall.moving_rate);
-    }
-    rate
-}
-
-/// Particle `i`'s velocity in its pair with `j`: as the walls see it (`seen`) where `j` is a
-/// wall or dummy particle, its own otherwise.
-fn seen_from<'a, R: Real>(
-    particles: &'a Particles<R>,
-    seen: &'a [R; 3],
-    i: usize,
-    j: usize,
-) -> &'a [R; 3] {
-    if particles.kind[j].is_wall() {
-        seen
-    } else {
-        &particles.velocity[i]
-    }
-}
 
 /// `<div u>_i`, corrected by `C_i` (of the same neighbours) with the corrected gradient:
 /// the gradient's own `C_i` from `corrections` where those neighbours are the gradient's.

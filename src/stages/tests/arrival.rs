@@ -9,7 +9,7 @@ use crate::scheme::{Scheme, WallArrival, WallVelocity};
 use crate::stages::arrival::{arrival, Approach, ARRIVAL_SPEED};
 use crate::stages::boundary::{Unknowns, NO_ROW};
 use crate::stages::pairs::Pairs;
-use crate::stages::source::density_rate;
+use crate::stages::velocity_terms::density_rate;
 use crate::stages::Coefficients;
 
 const L0: f64 = 0.01;

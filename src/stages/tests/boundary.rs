@@ -7,7 +7,7 @@ use crate::particles::{InitialParticle, ParticleType, Particles};
 use crate::scheme::{Scheme, WallVelocity};
 use crate::stages::boundary::{Unknowns, NO_ROW};
 use crate::stages::pairs::Pairs;
-use crate::stages::source::density_rate;
+use crate::stages::velocity_terms::density_rate;
 use crate::stages::Coefficients;
 
 const L0: f64 = 0.01;
