@@ -41,8 +41,8 @@ impl<'a> Halo<'a> {
         }
     }
 
-    /// Gives every halo particle its owner's surface and arrival flags and surface pressure, which depend on
-    /// neighbours a halo particle at the halo's edge lacks.
+    /// Gives every halo particle its owner's surface and arrival flags and surface pressure,
+    /// which depend on neighbours a halo particle at the halo's edge lacks.
     pub fn share_surface<R: Real>(
         &self,
         ids: &[u32],
@@ -53,14 +53,18 @@ impl<'a> Halo<'a> {
             return;
         };
         let (surface, arriving) = (&mut unknowns.surface, &mut unknowns.arriving);
-        let flag = |s: bool| if s { R::one() } else { R::zero() };
-        let incoming = d.send_values(ids, |i| {
-            Some([flag(surface[i]), dirichlet[i], flag(arriving[i])])
-        });
-        d.receive_values(&incoming, |k, [on, value, arrives]: [R; 3]| {
-            surface[k] = on != R::zero();
+        // One value for both flags (a particle is never both): 1 surface, 2 arriving.
+        let two = R::one() + R::one();
+        let state = |i: usize| match (surface[i], arriving[i]) {
+            (true, _) => R::one(),
+            (false, true) => two,
+            (false, false) => R::zero(),
+        };
+        let incoming = d.send_values(ids, |i| Some([state(i), dirichlet[i]]));
+        d.receive_values(&incoming, |k, [state, value]: [R; 2]| {
+            surface[k] = state == R::one();
+            arriving[k] = state == two;
             dirichlet[k] = value;
-            arriving[k] = arrives != R::zero();
         });
     }
 

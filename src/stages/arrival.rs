@@ -105,6 +105,9 @@ fn nearest_wall_particle<R: Real>(
     }
     let (r2, j) = nearest?;
     let distance = r2.sqrt();
+    if distance <= R::zero() {
+        return None;
+    }
     let normal = sub(&pos[i], &pos[j]).map(|v| v / distance);
     Some((normal, particles.velocity[j], distance - c.l0))
 }
