@@ -126,6 +126,16 @@ fn signal_metrics_are_exact_on_simple_signals() {
         epsilon = 0.01
     );
     approx::assert_abs_diff_eq!(plateau_mean(&sampled), 0.6, epsilon = 1e-9);
+    // A run stopped a step past the window's start has no plateau, nor one stopped short of
+    // its end.
+    for end in [3.51, 5.3] {
+        let stopped: Vec<_> = sampled
+            .iter()
+            .copied()
+            .filter(|p| wall_pressure::t_star(p.0) <= end)
+            .collect();
+        assert!(plateau_mean(&stopped).is_nan(), "to t* = {end}");
+    }
     // A signal 0.1 s late is back inside a band around the original when read with the shift
     // that aligns the arrivals (the original's arrival minus the late one's: -0.1 s).
     let band: Vec<(f64, [f64; 3])> = (1..1000)

@@ -263,8 +263,16 @@ pub fn peak(signal: &[(f64, f64)]) -> Option<(f64, f64)> {
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// Mean P* of `signal` over the samples with t* in [`PLATEAU`] (NaN without any).
+/// Mean P* of `signal` over the samples with t* in [`PLATEAU`]; NaN unless its samples reach
+/// the window's end (within one [`AVERAGE`]), so that a run stopped at the window's start, a
+/// step past it, gives no plateau from its last sample or two.
 pub fn plateau_mean(signal: &[(f64, f64)]) -> f64 {
+    let reaches_end = signal
+        .last()
+        .is_some_and(|p| t_star(p.0) >= PLATEAU[1] - t_star(AVERAGE));
+    if !reaches_end {
+        return f64::NAN;
+    }
     let (sum, n) = signal
         .iter()
         .filter(|p| (PLATEAU[0]..=PLATEAU[1]).contains(&t_star(p.0)))
